@@ -1,0 +1,79 @@
+//! Benchmark of one time step at growing particle counts: a dam break in a tank (the
+//! Koshizuka & Oka geometry) scaled so that it holds about N fluid particles.
+
+use crate::scene::Scene;
+use crate::simulation::Simulation;
+use std::time::Instant;
+
+/// One row of the benchmark table.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BenchRow {
+    pub fluid_particles: usize,
+    pub wall_particles: usize,
+    pub threads: usize,
+    pub steps: u64,
+    pub ms_per_step: f64,
+    pub neighbours_ms: f64,
+    pub assembly_ms: f64,
+    pub solve_ms: f64,
+    pub rest_ms: f64,
+    pub mean_poisson_iterations: f64,
+    pub particle_steps_per_s: f64,
+}
+
+/// The benchmark scene: a 1 x 2 column in a 4 x 4 tank at spacing 1/sqrt(N/2).
+pub fn scene(n_target: usize) -> Scene {
+    let dx = (2.0 / n_target as f64).sqrt();
+    let text = format!(
+        r#"
+name = "bench_{n_target}"
+[numerics]
+dx_m = {dx}
+t_end_s = 1.0
+time_step = {{ mode = "adaptive", dt_max_s = 0.01 }}
+[fluid]
+density_kg_m3 = 1000.0
+rheology = {{ model = "inviscid" }}
+regions = [{{ shape = "rectangle", x_min_m = 0.0, x_max_m = 1.0, y_min_m = 0.0, y_max_m = 2.0 }}]
+[[walls]]
+points_m = [[0.0, 4.0], [0.0, 0.0], [4.0, 0.0], [4.0, 4.0]]
+solid_side = "right"
+[output]
+times_s = []
+"#
+    );
+    Scene::from_toml_str(&text).expect("benchmark scene is valid")
+}
+
+/// Runs `steps` steps (after `warmup` untimed ones) and reports the mean cost per step.
+pub fn measure(n_target: usize, warmup: u64, steps: u64) -> BenchRow {
+    let mut sim = Simulation::new(scene(n_target)).expect("benchmark scene has fluid");
+    for _ in 0..warmup {
+        sim.step(1.0).expect("benchmark step");
+    }
+    let before = sim.times;
+    let mut iters = 0usize;
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        iters += sim.step(1.0).expect("benchmark step").projection.solve.iterations;
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let d = |a: f64, b: f64| (a - b) * 1e3 / steps as f64;
+    let ms = wall * 1e3 / steps as f64;
+    let neighbours_ms = d(sim.times.neighbours_s, before.neighbours_s);
+    let assembly_ms = d(sim.times.poisson_assembly_s, before.poisson_assembly_s);
+    let solve_ms = d(sim.times.poisson_solve_s, before.poisson_solve_s);
+    BenchRow {
+        fluid_particles: sim.particles.n_fluid,
+        wall_particles: sim.particles.n_wall(),
+        threads: rayon::current_num_threads(),
+        steps,
+        ms_per_step: ms,
+        neighbours_ms,
+        assembly_ms,
+        solve_ms,
+        rest_ms: ms - neighbours_ms - assembly_ms - solve_ms,
+        mean_poisson_iterations: iters as f64 / steps as f64,
+        particle_steps_per_s: sim.particles.n_fluid as f64 / (ms * 1e-3),
+    }
+}

@@ -1,0 +1,329 @@
+//! Preconditioned Krylov solvers for sparse systems in `sprs` CSR form: CG for symmetric
+//! positive-definite matrices, BiCGSTAB (van der Vorst 1992) for the rest; Jacobi and ILU(0)
+//! preconditioners (Saad 2003, Sec. 10.3).
+//!
+//! Reductions are summed over fixed chunks in a fixed order, so that results are bit-identical
+//! for any number of threads.
+
+use rayon::prelude::*;
+use sprs::CsMat;
+
+const CHUNK: usize = 4096;
+
+/// How a solve ended.
+#[derive(Debug, Clone, Copy, Default, serde::Serialize)]
+pub struct SolveReport {
+    pub iterations: usize,
+    /// ||b - A x|| / ||b|| at exit.
+    pub relative_residual: f64,
+    pub converged: bool,
+}
+
+/// Dot product, deterministic for any thread count.
+pub fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let partial: Vec<f64> = a
+        .par_chunks(CHUNK)
+        .zip(b.par_chunks(CHUNK))
+        .map(|(x, y)| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>())
+        .collect();
+    partial.iter().sum()
+}
+
+fn norm(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// y = A x.
+pub fn spmv(a: &CsMat<f64>, x: &[f64], y: &mut [f64]) {
+    let indptr = a.indptr();
+    let ip = indptr.raw_storage();
+    let idx = a.indices();
+    let val = a.data();
+    y.par_chunks_mut(CHUNK).enumerate().for_each(|(c, ys)| {
+        let r0 = c * CHUNK;
+        for (k, yi) in ys.iter_mut().enumerate() {
+            let r = r0 + k;
+            let mut s = 0.0;
+            for p in ip[r]..ip[r + 1] {
+                s += val[p] * x[idx[p]];
+            }
+            *yi = s;
+        }
+    });
+}
+
+/// A preconditioner M ~ A: z = M^-1 r.
+pub enum Preconditioner {
+    Jacobi(Vec<f64>),
+    Ilu0(Ilu0),
+}
+
+impl Preconditioner {
+    pub fn jacobi(a: &CsMat<f64>) -> Self {
+        let inv = a
+            .outer_iterator()
+            .enumerate()
+            .map(|(i, row)| {
+                let d = row.get(i).copied().unwrap_or(0.0);
+                if d != 0.0 {
+                    1.0 / d
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        Preconditioner::Jacobi(inv)
+    }
+
+    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+        match self {
+            Preconditioner::Jacobi(inv) => {
+                z.par_iter_mut()
+                    .zip(r.par_iter())
+                    .zip(inv.par_iter())
+                    .for_each(|((z, r), d)| *z = r * d);
+            }
+            Preconditioner::Ilu0(f) => f.solve(r, z),
+        }
+    }
+}
+
+/// Incomplete LU factorisation with the sparsity of A (rows with sorted column indices).
+pub struct Ilu0 {
+    ip: Vec<usize>,
+    idx: Vec<usize>,
+    val: Vec<f64>,
+    diag: Vec<usize>,
+}
+
+impl Ilu0 {
+    /// Factorises A; returns None if a pivot vanishes.
+    pub fn new(a: &CsMat<f64>) -> Option<Self> {
+        let n = a.rows();
+        let ip: Vec<usize> = a.indptr().raw_storage().to_vec();
+        let idx: Vec<usize> = a.indices().to_vec();
+        let mut val: Vec<f64> = a.data().to_vec();
+        let mut diag = vec![usize::MAX; n];
+        for i in 0..n {
+            for p in ip[i]..ip[i + 1] {
+                if idx[p] == i {
+                    diag[i] = p;
+                }
+            }
+            if diag[i] == usize::MAX {
+                return None;
+            }
+        }
+        let mut pos = vec![usize::MAX; n];
+        for i in 0..n {
+            for p in ip[i]..ip[i + 1] {
+                pos[idx[p]] = p;
+            }
+            for p in ip[i]..diag[i] {
+                let k = idx[p];
+                let piv = val[diag[k]];
+                if piv == 0.0 {
+                    return None;
+                }
+                let lik = val[p] / piv;
+                val[p] = lik;
+                for q in diag[k] + 1..ip[k + 1] {
+                    let jp = pos[idx[q]];
+                    if jp != usize::MAX {
+                        val[jp] -= lik * val[q];
+                    }
+                }
+            }
+            for p in ip[i]..ip[i + 1] {
+                pos[idx[p]] = usize::MAX;
+            }
+            if val[diag[i]] == 0.0 || !val[diag[i]].is_finite() {
+                return None;
+            }
+        }
+        Some(Self { ip, idx, val, diag })
+    }
+
+    fn solve(&self, r: &[f64], z: &mut [f64]) {
+        let n = r.len();
+        for i in 0..n {
+            let mut s = r[i];
+            for p in self.ip[i]..self.diag[i] {
+                s -= self.val[p] * z[self.idx[p]];
+            }
+            z[i] = s;
+        }
+        for i in (0..n).rev() {
+            let mut s = z[i];
+            for p in self.diag[i] + 1..self.ip[i + 1] {
+                s -= self.val[p] * z[self.idx[p]];
+            }
+            z[i] = s / self.val[self.diag[i]];
+        }
+    }
+}
+
+fn axpy_into(out: &mut [f64], a: &[f64], s: f64, b: &[f64]) {
+    out.par_iter_mut()
+        .zip(a.par_iter().zip(b.par_iter()))
+        .for_each(|(o, (x, y))| *o = x + s * y);
+}
+
+/// Preconditioned conjugate gradients for symmetric positive-definite A. `x` holds the initial
+/// guess (warm start) and receives the solution.
+pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64, max_iter: usize) -> SolveReport {
+    let n = b.len();
+    let bn = norm(b);
+    if bn == 0.0 {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        return SolveReport { iterations: 0, relative_residual: 0.0, converged: true };
+    }
+    let mut r = vec![0.0; n];
+    spmv(a, x, &mut r);
+    r.par_iter_mut().zip(b.par_iter()).for_each(|(r, b)| *r = b - *r);
+    let mut rel = norm(&r) / bn;
+    if rel <= tol {
+        return SolveReport { iterations: 0, relative_residual: rel, converged: true };
+    }
+    let mut z = vec![0.0; n];
+    m.apply(&r, &mut z);
+    let mut p = z.clone();
+    let mut rz = dot(&r, &z);
+    let mut ap = vec![0.0; n];
+    for it in 1..=max_iter {
+        spmv(a, &p, &mut ap);
+        let pap = dot(&p, &ap);
+        if pap <= 0.0 || !pap.is_finite() {
+            return SolveReport { iterations: it, relative_residual: rel, converged: false };
+        }
+        let alpha = rz / pap;
+        x.par_iter_mut().zip(p.par_iter()).for_each(|(x, p)| *x += alpha * p);
+        r.par_iter_mut().zip(ap.par_iter()).for_each(|(r, q)| *r -= alpha * q);
+        rel = norm(&r) / bn;
+        if rel <= tol {
+            return SolveReport { iterations: it, relative_residual: rel, converged: true };
+        }
+        m.apply(&r, &mut z);
+        let rz_new = dot(&r, &z);
+        let beta = rz_new / rz;
+        rz = rz_new;
+        p.par_iter_mut().zip(z.par_iter()).for_each(|(p, z)| *p = z + beta * *p);
+    }
+    SolveReport { iterations: max_iter, relative_residual: rel, converged: false }
+}
+
+/// Right-preconditioned BiCGSTAB for a general square A, warm-started from `x`.
+pub fn bicgstab(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64, max_iter: usize) -> SolveReport {
+    let n = b.len();
+    let bn = norm(b);
+    if bn == 0.0 {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        return SolveReport { iterations: 0, relative_residual: 0.0, converged: true };
+    }
+    let mut r = vec![0.0; n];
+    spmv(a, x, &mut r);
+    r.par_iter_mut().zip(b.par_iter()).for_each(|(r, b)| *r = b - *r);
+    let mut rel = norm(&r) / bn;
+    if rel <= tol {
+        return SolveReport { iterations: 0, relative_residual: rel, converged: true };
+    }
+    let r_hat = r.clone();
+    let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
+    let mut v = vec![0.0; n];
+    let mut p = vec![0.0; n];
+    let mut y = vec![0.0; n];
+    let mut s = vec![0.0; n];
+    let mut z = vec![0.0; n];
+    let mut t = vec![0.0; n];
+    for it in 1..=max_iter {
+        let rho_new = dot(&r_hat, &r);
+        if rho_new == 0.0 || !rho_new.is_finite() {
+            return SolveReport { iterations: it, relative_residual: rel, converged: false };
+        }
+        let beta = (rho_new / rho) * (alpha / omega);
+        rho = rho_new;
+        p.par_iter_mut()
+            .zip(r.par_iter().zip(v.par_iter()))
+            .for_each(|(p, (r, v))| *p = r + beta * (*p - omega * v));
+        m.apply(&p, &mut y);
+        spmv(a, &y, &mut v);
+        let rv = dot(&r_hat, &v);
+        if rv == 0.0 || !rv.is_finite() {
+            return SolveReport { iterations: it, relative_residual: rel, converged: false };
+        }
+        alpha = rho / rv;
+        axpy_into(&mut s, &r, -alpha, &v);
+        let sn = norm(&s) / bn;
+        if sn <= tol {
+            x.par_iter_mut().zip(y.par_iter()).for_each(|(x, y)| *x += alpha * y);
+            return SolveReport { iterations: it, relative_residual: sn, converged: true };
+        }
+        m.apply(&s, &mut z);
+        spmv(a, &z, &mut t);
+        let tt = dot(&t, &t);
+        omega = if tt > 0.0 { dot(&t, &s) / tt } else { 0.0 };
+        x.par_iter_mut()
+            .zip(y.par_iter().zip(z.par_iter()))
+            .for_each(|(x, (y, z))| *x += alpha * y + omega * z);
+        axpy_into(&mut r, &s, -omega, &t);
+        rel = norm(&r) / bn;
+        if rel <= tol {
+            return SolveReport { iterations: it, relative_residual: rel, converged: true };
+        }
+        if omega == 0.0 {
+            return SolveReport { iterations: it, relative_residual: rel, converged: false };
+        }
+    }
+    SolveReport { iterations: max_iter, relative_residual: rel, converged: false }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sprs::TriMat;
+
+    /// 1-D Laplacian with Dirichlet ends, plus an optional skew part to make it non-symmetric.
+    fn laplacian(n: usize, skew: f64) -> CsMat<f64> {
+        let mut t = TriMat::new((n, n));
+        for i in 0..n {
+            t.add_triplet(i, i, 2.0);
+            if i > 0 {
+                t.add_triplet(i, i - 1, -1.0 - skew);
+            }
+            if i + 1 < n {
+                t.add_triplet(i, i + 1, -1.0 + skew);
+            }
+        }
+        t.to_csr()
+    }
+
+    #[test]
+    fn solvers_reach_the_tolerance_on_known_systems() {
+        let n = 300;
+        let x_true: Vec<f64> = (0..n).map(|i| (i as f64 * 0.05).sin()).collect();
+        for (skew, symmetric) in [(0.0, true), (0.3, false)] {
+            let a = laplacian(n, skew);
+            let mut b = vec![0.0; n];
+            spmv(&a, &x_true, &mut b);
+            for m in [Preconditioner::jacobi(&a), Preconditioner::Ilu0(Ilu0::new(&a).unwrap())] {
+                let mut x = vec![0.0; n];
+                let rep = if symmetric {
+                    cg(&a, &b, &mut x, &m, 1e-10, 5000)
+                } else {
+                    bicgstab(&a, &b, &mut x, &m, 1e-10, 5000)
+                };
+                assert!(rep.converged, "{rep:?}");
+                let err = x.iter().zip(&x_true).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                // condition number ~ n^2 = 1e5: 1e-10 relative residual leaves < 1e-5 error
+                assert!(err < 1e-5, "max error {err}");
+            }
+        }
+        // ILU(0) of a tridiagonal matrix is its exact LU: one iteration suffices
+        let a = laplacian(n, 0.3);
+        let mut b = vec![0.0; n];
+        spmv(&a, &x_true, &mut b);
+        let mut x = vec![0.0; n];
+        let rep = bicgstab(&a, &b, &mut x, &Preconditioner::Ilu0(Ilu0::new(&a).unwrap()), 1e-10, 10);
+        assert!(rep.converged && rep.iterations <= 1, "{rep:?}");
+    }
+}

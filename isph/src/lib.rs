@@ -1,0 +1,31 @@
+//! `isph`: a 2-D incompressible SPH solver (divergence-free projection) for free-surface flow,
+//! after Ghadampour et al. (2013), "Numerical simulation of free surface mudflow using
+//! incompressible SPH". Equation numbers in comments refer to that paper.
+//!
+//! Module map: `kernel` (Eq. 10), `neighbours` (cell lists), `particles` (arrays and initial
+//! lattice), `boundary` (walls), `pressure` (projection; `pressure::poisson` assembles Eq. 15),
+//! `krylov` (CG, BiCGSTAB, preconditioners), `viscosity` (Eqs. 23-24), `shifting`, `timestep`,
+//! `simulation` (one step), `run` (a whole run with outputs), `scene` (TOML scenes), `output`,
+//! `surface` (free-surface isoline), `diagnostics` (Eq. 28, front), `bench`.
+
+pub mod bench;
+pub mod boundary;
+pub mod diagnostics;
+pub mod geometry;
+pub mod kernel;
+pub mod krylov;
+pub mod neighbours;
+pub mod output;
+pub mod particles;
+pub mod pressure;
+pub mod progress;
+pub mod run;
+pub mod scene;
+pub mod shifting;
+pub mod simulation;
+pub mod surface;
+pub mod timestep;
+pub mod viscosity;
+
+pub use scene::Scene;
+pub use simulation::Simulation;

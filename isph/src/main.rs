@@ -1,0 +1,137 @@
+//! The `isph` command: run a scene, or benchmark the time step.
+
+use clap::{Parser, Subcommand};
+use isph::run::{apply_overrides, default_out, run_with, RunOptions};
+use isph::Scene;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "isph", version, about = "2-D incompressible SPH for free-surface mudflow (Ghadampour et al. 2013)")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Runs a scene and writes summary.json, front.csv, density_error.csv, surface/ and fields/.
+    Run {
+        /// Scene file (TOML).
+        scene: PathBuf,
+        /// Output directory [default: runs/<scene name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Particle spacing [m], overriding numerics.dx_m.
+        #[arg(long)]
+        dx: Option<f64>,
+        /// End time [s], overriding numerics.t_end_s (later output times are dropped).
+        #[arg(long = "t-end")]
+        t_end: Option<f64>,
+        /// Worker threads [default: all cores]. Results are identical for any count.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress display.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Checks a scene file and prints what it would simulate.
+    Check { scene: PathBuf },
+    /// Times one step at about 4k, 16k, 64k and 256k fluid particles.
+    Bench {
+        /// Fluid particle counts.
+        #[arg(long, value_delimiter = ',', default_values_t = vec![4_000usize, 16_000, 64_000, 256_000])]
+        sizes: Vec<usize>,
+        /// Timed steps per size (after 5 untimed ones).
+        #[arg(long, default_value_t = 20)]
+        steps: u64,
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+fn set_threads(n: Option<usize>) -> Result<(), String> {
+    if let Some(n) = n {
+        if n == 0 {
+            return Err("--threads = 0 is not allowed: give at least 1".into());
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| format!("cannot start {n} threads: {e}"))?;
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match real_main() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("error: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn real_main() -> Result<(), String> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            scene,
+            out,
+            dx,
+            t_end,
+            threads,
+            quiet,
+        } => {
+            set_threads(threads)?;
+            let opts = RunOptions { dx_m: dx, t_end_s: t_end, quiet };
+            let scene = Scene::from_file(&scene).map_err(|e| e.to_string())?;
+            let scene = apply_overrides(scene, &opts).map_err(|e| e.to_string())?;
+            let out = out.unwrap_or_else(|| default_out(&scene));
+            let s = run_with(scene, &out, quiet).map_err(|e| format!("{e} (outputs so far are in {})", out.display()))?;
+            println!(
+                "{}: {} fluid + {} wall particles, {} steps to t = {:.4} s in {:.2} s wall ({:.3e} particle-steps/s), mean Poisson iterations {:.1}, density error {:.3e}, status {}",
+                s.scene,
+                s.fluid_particles,
+                s.wall_particles,
+                s.steps,
+                s.t_reached_s,
+                s.wall_time_s,
+                s.particle_steps_per_s,
+                s.mean_poisson_iterations,
+                s.final_density_error,
+                s.status
+            );
+            println!("outputs in {}", out.display());
+            Ok(())
+        }
+        Command::Check { scene } => {
+            let s = Scene::from_file(&scene).map_err(|e| e.to_string())?;
+            let sim = isph::Simulation::new(s).map_err(|e| e.to_string())?;
+            println!(
+                "{}: {} fluid particles, {} wall particles, dx = {} m, h = {} m, t_end = {} s",
+                sim.scene.name,
+                sim.particles.n_fluid,
+                sim.particles.n_wall(),
+                sim.scene.numerics.dx_m,
+                sim.kernel.h,
+                sim.scene.numerics.t_end_s
+            );
+            Ok(())
+        }
+        Command::Bench { sizes, steps, threads } => {
+            set_threads(threads)?;
+            println!("| fluid particles | wall particles | threads | ms/step | neighbours ms | Poisson assembly ms | Poisson solve ms | rest ms | Poisson iterations | particle-steps/s |");
+            println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+            for n in sizes {
+                let r = isph::bench::measure(n, 5, steps);
+                println!(
+                    "| {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} | {:.3e} |",
+                    r.fluid_particles, r.wall_particles, r.threads, r.ms_per_step, r.neighbours_ms, r.assembly_ms, r.solve_ms, r.rest_ms, r.mean_poisson_iterations, r.particle_steps_per_s
+                );
+            }
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,143 @@
+//! Output files of a run, all written whole or not at all (to a temporary file in the same
+//! directory, then renamed):
+//!
+//! - `summary.json`: what ran and how it went;
+//! - `front.csv` (`t_s,x_front_m`) and `density_error.csv`;
+//! - `surface/t_<t>.csv` (`x_m,y_m,polyline`): the colour-function 0.5 isoline;
+//! - `fields/t_<t>.vtu` and `fields/fields.pvd`: particle fields for ParaView (or meshio).
+
+use crate::geometry::Vec2;
+use crate::particles::Particles;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use vtkio::model::{Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, UnstructuredGridPiece, Version, VertexNumbers, Vtk};
+
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error("cannot write {path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("cannot write VTU file {path}: {message}")]
+    Vtk { path: PathBuf, message: String },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The label of an output time in file names: seconds with four decimals (`t_0.1200`).
+pub fn time_label(t: f64) -> String {
+    format!("t_{t:.4}")
+}
+
+/// Writes `bytes` to `path` atomically: a temporary sibling, then a rename.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
+    if let Some(dir) = path.parent() {
+        std::fs::create_dir_all(dir).map_err(io_err(dir))?;
+    }
+    let tmp = tmp_path(path);
+    let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
+    f.write_all(bytes).map_err(io_err(&tmp))?;
+    f.sync_all().map_err(io_err(&tmp))?;
+    drop(f);
+    std::fs::rename(&tmp, path).map_err(io_err(path))
+}
+
+fn tmp_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.partial"))
+}
+
+/// A CSV table from a header and rows of numbers, written atomically.
+pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<f64>]) -> Result<(), OutputError> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let e = |e: csv::Error| OutputError::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e.to_string()),
+    };
+    w.write_record(header).map_err(e)?;
+    for r in rows {
+        w.write_record(r.iter().map(|v| format!("{v:.9e}"))).map_err(e)?;
+    }
+    let bytes = w.into_inner().map_err(|err| OutputError::Io {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(err.to_string()),
+    })?;
+    write_atomic(path, &bytes)
+}
+
+/// Writes the free-surface polylines as `x_m,y_m,polyline`.
+pub fn write_surface(path: &Path, lines: &[Vec<Vec2>]) -> Result<(), OutputError> {
+    let rows: Vec<Vec<f64>> = lines
+        .iter()
+        .enumerate()
+        .flat_map(|(k, l)| l.iter().map(move |q| vec![q.x, q.y, k as f64]))
+        .collect();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["x_m", "y_m", "polyline"]).expect("in-memory CSV");
+    for r in rows {
+        w.write_record([format!("{:.9e}", r[0]), format!("{:.9e}", r[1]), format!("{}", r[2] as usize)]).expect("in-memory CSV");
+    }
+    write_atomic(path, &w.into_inner().expect("in-memory CSV"))
+}
+
+/// Extra per-particle scalar fields for a VTU file.
+pub struct ExtraField<'a> {
+    pub name: &'a str,
+    pub values: &'a [f64],
+}
+
+/// Writes all particles (fluid and wall) as VTK vertices with velocity, pressure, density,
+/// free-surface flag and kind (0 fluid, 1 wall).
+pub fn write_vtu(path: &Path, p: &Particles, extra: &[ExtraField]) -> Result<(), OutputError> {
+    let n = p.len();
+    let points: Vec<f64> = p.pos.iter().flat_map(|q| [q.x, q.y, 0.0]).collect();
+    let vel: Vec<f64> = p.vel.iter().flat_map(|v| [v.x, v.y, 0.0]).collect();
+    let fs: Vec<i32> = p.free_surface.iter().map(|&f| f as i32).collect();
+    let kind: Vec<i32> = (0..n).map(|i| (i >= p.n_fluid) as i32).collect();
+    let mut point = vec![
+        Attribute::vectors("velocity").with_data(vel),
+        Attribute::scalars("pressure", 1).with_data(p.pressure.clone()),
+        Attribute::scalars("density", 1).with_data(p.kernel_density.clone()),
+        Attribute::scalars("free_surface", 1).with_data(fs),
+        Attribute::scalars("kind", 1).with_data(kind),
+    ];
+    for e in extra {
+        point.push(Attribute::scalars(e.name, 1).with_data(e.values.to_vec()));
+    }
+    let vtk = Vtk {
+        version: Version::new((1, 0)),
+        title: String::from("isph particles"),
+        byte_order: ByteOrder::LittleEndian,
+        file_path: None,
+        data: DataSet::inline(UnstructuredGridPiece {
+            points: points.into(),
+            cells: Cells {
+                cell_verts: VertexNumbers::XML {
+                    connectivity: (0..n as u64).collect(),
+                    offsets: (1..=n as u64).collect(),
+                },
+                types: vec![CellType::Vertex; n],
+            },
+            data: Attributes { point, cell: vec![] },
+        }),
+    };
+    let mut buf = Vec::new();
+    vtk.write_xml(&mut buf).map_err(|e| OutputError::Vtk {
+        path: path.to_path_buf(),
+        message: format!("{e:?}"),
+    })?;
+    write_atomic(path, &buf)
+}
+
+/// Writes the ParaView collection that indexes the VTU files by time.
+pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> Result<(), OutputError> {
+    let mut s = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n");
+    for (t, file) in entries {
+        s.push_str(&format!("    <DataSet timestep=\"{t}\" part=\"0\" file=\"{file}\"/>\n"));
+    }
+    s.push_str("  </Collection>\n</VTKFile>\n");
+    write_atomic(path, s.as_bytes())
+}

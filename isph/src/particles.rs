@@ -1,0 +1,154 @@
+//! Particles as plain arrays (structure of arrays), and their initial placement from a scene.
+//!
+//! Fluid particles come first (`0..n_fluid`), wall particles after them. Wall particles never
+//! move; they carry the pressure extrapolated from the fluid and, for the viscous term, a mirrored
+//! velocity.
+
+use crate::boundary::Walls;
+use crate::geometry::{point_in_polygon, Vec2};
+use crate::kernel::Kernel;
+use crate::scene::{Region, Scene};
+
+#[derive(Debug, Clone)]
+pub struct Particles {
+    /// Number of fluid particles; they occupy indices `0..n_fluid`.
+    pub n_fluid: usize,
+    /// Positions [m].
+    pub pos: Vec<Vec2>,
+    /// Velocities [m/s]; zero for wall particles.
+    pub vel: Vec<Vec2>,
+    /// Pressure [Pa].
+    pub pressure: Vec<f64>,
+    /// Kernel-sum density at the last projection (Eq. 11), scaled so that a full lattice gives
+    /// rho_0 [kg/m^3]; rho_0 for wall particles.
+    pub kernel_density: Vec<f64>,
+    /// Density the operators use (Eqs. 19-23) [kg/m^3]: the kernel-sum density, except on the
+    /// free surface, where the kernel sum is truncated by the missing air and rho_0 is used.
+    pub density: Vec<f64>,
+    /// Free-surface flag of the last projection (fluid particles only; false for walls).
+    pub free_surface: Vec<bool>,
+    /// Mass of every particle [kg per m of span]: rho_0 dx^2.
+    pub mass: f64,
+    /// Reference density rho_0 [kg/m^3].
+    pub rho0: f64,
+}
+
+impl Particles {
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+    pub fn n_wall(&self) -> usize {
+        self.len() - self.n_fluid
+    }
+    #[inline]
+    pub fn is_fluid(&self, i: usize) -> bool {
+        i < self.n_fluid
+    }
+
+    /// Places fluid particles on a square lattice of spacing dx filling the scene's regions
+    /// (at least dx/2 away from every wall) and wall particles on the same lattice within the
+    /// walls.
+    pub fn from_scene(scene: &Scene, walls: &Walls) -> Self {
+        let dx = scene.numerics.dx_m;
+        let origin = lattice_origin(scene);
+        let mut fluid = Vec::new();
+        for region in &scene.fluid.regions {
+            let (lo, hi) = region_bbox(region);
+            let i0 = ((lo.x - origin.x) / dx - 0.5).floor() as i64;
+            let i1 = ((hi.x - origin.x) / dx).ceil() as i64;
+            let j0 = ((lo.y - origin.y) / dx - 0.5).floor() as i64;
+            let j1 = ((hi.y - origin.y) / dx).ceil() as i64;
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    let p = origin + Vec2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+                    if region_contains(region, p) && walls.admits_fluid(p) {
+                        fluid.push(p);
+                    }
+                }
+            }
+        }
+        // regions may overlap: keep one particle per lattice site, in a fixed order
+        fluid.sort_by(|a, b| a.y.total_cmp(&b.y).then(a.x.total_cmp(&b.x)));
+        fluid.dedup_by(|a, b| (*a - *b).norm() < 1e-6 * dx);
+        let periodic_x = scene.periodic.as_ref().map(|p| (p.x_min_m, p.x_max_m));
+        let wall = walls.lattice_particles(origin, dx, periodic_x);
+        let n_fluid = fluid.len();
+        let mut pos = fluid;
+        pos.extend(wall);
+        let n = pos.len();
+        let rho0 = scene.fluid.density_kg_m3;
+        Self {
+            n_fluid,
+            vel: vec![Vec2::zeros(); n],
+            pressure: vec![0.0; n],
+            density: vec![rho0; n],
+            kernel_density: vec![rho0; n],
+            free_surface: vec![false; n],
+            mass: rho0 * dx * dx,
+            rho0,
+            pos,
+        }
+    }
+
+    /// Total fluid mass [kg per m of span].
+    pub fn fluid_mass(&self) -> f64 {
+        self.mass * self.n_fluid as f64
+    }
+}
+
+/// The lattice is anchored at the lower-left corner of the first fluid region, so that a
+/// rectangular column against a wall gets exactly dx/2 of clearance.
+pub fn lattice_origin(scene: &Scene) -> Vec2 {
+    region_bbox(&scene.fluid.regions[0]).0
+}
+
+fn region_bbox(r: &Region) -> (Vec2, Vec2) {
+    match r {
+        Region::Rectangle {
+            x_min_m,
+            x_max_m,
+            y_min_m,
+            y_max_m,
+        } => (Vec2::new(*x_min_m, *y_min_m), Vec2::new(*x_max_m, *y_max_m)),
+        Region::Polygon { points_m } => {
+            let mut lo = Vec2::repeat(f64::INFINITY);
+            let mut hi = Vec2::repeat(f64::NEG_INFINITY);
+            for p in points_m {
+                lo = lo.inf(&Vec2::new(p[0], p[1]));
+                hi = hi.sup(&Vec2::new(p[0], p[1]));
+            }
+            (lo, hi)
+        }
+    }
+}
+
+fn region_contains(r: &Region, p: Vec2) -> bool {
+    match r {
+        Region::Rectangle {
+            x_min_m,
+            x_max_m,
+            y_min_m,
+            y_max_m,
+        } => p.x > *x_min_m && p.x < *x_max_m && p.y > *y_min_m && p.y < *y_max_m,
+        Region::Polygon { points_m } => {
+            let poly: Vec<Vec2> = points_m.iter().map(|q| Vec2::new(q[0], q[1])).collect();
+            point_in_polygon(p, &poly)
+        }
+    }
+}
+
+/// Kernel sum of a full square lattice of spacing dx (including the particle itself), times the
+/// particle mass, i.e. the density a particle deep inside the fluid sees [kg/m^3].
+pub fn lattice_density(kernel: &Kernel, dx: f64, mass: f64) -> f64 {
+    let n = (kernel.support() / dx).ceil() as i64 + 1;
+    let mut s = 0.0;
+    for j in -n..=n {
+        for i in -n..=n {
+            s += kernel.w(((i * i + j * j) as f64).sqrt() * dx);
+        }
+    }
+    mass * s
+}

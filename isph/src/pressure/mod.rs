@@ -1,0 +1,178 @@
+//! The pressure projection of the divergence-free ISPH scheme (paper Sec. 3b, Eqs. 15-22):
+//! density at r* (Eq. 11), free-surface detection, the Poisson equation (15) and the pressure
+//! gradient (22) that corrects the predicted velocity (Eqs. 16, 18).
+
+pub mod poisson;
+
+use crate::geometry::Vec2;
+use crate::krylov::{self, Ilu0, Preconditioner, SolveReport};
+use crate::neighbours::Neighbours;
+use crate::particles::Particles;
+use crate::scene::{FreeSurfaceSettings, PreconditionerKind, PressureSettings, PressureSolverKind};
+use poisson::WallPressure;
+use rayon::prelude::*;
+
+/// What the projection did.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ProjectionReport {
+    pub solve: SolveReport,
+    pub unknowns: usize,
+    pub free_surface: usize,
+    /// True when CG was used (symmetric matrix), false for BiCGSTAB.
+    pub used_cg: bool,
+    /// Seconds spent assembling and solving.
+    pub assembly_s: f64,
+    pub solve_s: f64,
+}
+
+/// Kernel-sum density (Eq. 11, with the paper's stray dx' removed), including wall particles,
+/// scaled by rho_0 / rho_lattice so that a full lattice gives exactly rho_0. Walls keep rho_0.
+pub fn kernel_density(p: &mut Particles, nb: &Neighbours, w0: f64, rho_lattice: f64) {
+    let scale = p.rho0 / rho_lattice;
+    let m = p.mass;
+    p.kernel_density[..p.n_fluid].par_iter_mut().enumerate().for_each(|(i, d)| {
+        let s: f64 = w0 + nb.w[nb.range(i)].iter().sum::<f64>();
+        *d = m * s * scale;
+    });
+}
+
+/// Marks fluid particles whose density ratio rho_i / rho_0 is below the threshold (Shao & Lo
+/// 2003), and, if configured, whose position divergence is below its threshold (Lee et al. 2008).
+/// Returns the number of free-surface particles.
+pub fn detect_free_surface(p: &mut Particles, nb: &Neighbours, fs: &FreeSurfaceSettings) -> usize {
+    let rho0 = p.rho0;
+    let m = p.mass;
+    let nf = p.n_fluid;
+    let (flags, dens) = (&mut p.free_surface, &p.kernel_density);
+    flags[..nf].par_iter_mut().enumerate().for_each(|(i, f)| {
+        let mut surface = dens[i] < fs.density_ratio * rho0;
+        if let Some(dmin) = fs.position_divergence_min {
+            if !surface {
+                // div r = -sum_j V_j r_ij . grad_i W_ij
+                let divr: f64 = nb.range(i).map(|q| -m / dens[nb.j[q] as usize] * nb.f[q] * nb.rij[q].norm_squared()).sum();
+                surface = divr < dmin;
+            }
+        }
+        *f = surface;
+    });
+    let (flags, kd) = (&p.free_surface, &p.kernel_density);
+    p.density[..nf].par_iter_mut().enumerate().for_each(|(i, d)| {
+        *d = if flags[i] { rho0 } else { kd[i] };
+    });
+    p.free_surface[..nf].iter().filter(|&&f| f).count()
+}
+
+/// A fluid without a free surface (a closed or periodic box) has a pressure defined up to a
+/// constant: the top particle (lowest index among equals) is then held at P = 0.
+fn pin_if_closed(p: &Particles) -> Option<usize> {
+    if p.free_surface[..p.n_fluid].iter().any(|&f| f) || p.n_fluid == 0 {
+        return None;
+    }
+    (0..p.n_fluid).max_by(|&a, &b| p.pos[a].y.total_cmp(&p.pos[b].y).then(b.cmp(&a)))
+}
+
+/// Source of Eq. (15): div V*_i / dt with the divergence of Eq. (19), written with
+/// (V_j - V_i): the printed (V_i - V_j) has the opposite sign of a divergence when paired with
+/// grad_i W_ij. Wall particles carry `v_wall`, the Shepard mean of the fluid's V*, so a wall adds
+/// no spurious jump: the no-penetration condition enters through the wall pressure instead
+/// (`poisson::WallPressure`).
+pub fn divergence_source(p: &Particles, nb: &Neighbours, vstar: &[Vec2], v_wall: &[Vec2], dt: f64, alpha: f64) -> Vec<f64> {
+    let m = p.mass;
+    let nf = p.n_fluid;
+    (0..nf)
+        .into_par_iter()
+        .map(|i| {
+            let vi = vstar[i];
+            let mut s = 0.0;
+            for q in nb.range(i) {
+                let j = nb.j[q] as usize;
+                let vj = if j < nf { vstar[j] } else { v_wall[j - nf] };
+                s += (vj - vi).dot(&nb.rij[q]) * nb.f[q];
+            }
+            // Asai et al. (2012) relaxation of density invariance; 0 for the paper's scheme
+            let relax = if p.free_surface[i] { 0.0 } else { alpha * (p.rho0 - p.density[i]) / (p.rho0 * dt * dt) };
+            m * s / (p.density[i] * dt) + relax
+        })
+        .collect()
+}
+
+/// Solves Eq. (15) for the pressure at t + dt, warm-started from the pressure in `p`, and fills
+/// the wall pressures. `p.density` and `p.free_surface` must be those at r*; `wall_normal[k]`
+/// is the unit normal of wall particle n_fluid + k, pointing into the fluid.
+pub fn solve_pressure(
+    p: &mut Particles,
+    nb: &Neighbours,
+    vstar: &[Vec2],
+    wall_normal: &[Vec2],
+    dt: f64,
+    g: Vec2,
+    eta: f64,
+    settings: &PressureSettings,
+    surface: poisson::Surface,
+    wall_dry: &mut [bool],
+) -> (ProjectionReport, WallPressure) {
+    let t0 = std::time::Instant::now();
+    let accel: Vec<Vec2> = vstar.par_iter().map(|v| v / dt).collect();
+    let wall = WallPressure::new(p, nb, &accel, wall_normal, g, wall_dry);
+    let v_wall = wall.wall_mean(p, nb, vstar);
+    let source = divergence_source(p, nb, vstar, &v_wall, dt, settings.density_relaxation);
+    let sys = poisson::assemble(p, nb, &wall, &source, eta, surface, pin_if_closed(p));
+    let assembly_s = t0.elapsed().as_secs_f64();
+    let t1 = std::time::Instant::now();
+    let mut x: Vec<f64> = sys.particle.iter().map(|&i| p.pressure[i as usize]).collect();
+    let pre = match settings.preconditioner {
+        PreconditionerKind::Jacobi => Preconditioner::jacobi(&sys.matrix),
+        PreconditionerKind::Ilu0 => match Ilu0::new(&sys.matrix) {
+            Some(f) => Preconditioner::Ilu0(f),
+            None => Preconditioner::jacobi(&sys.matrix),
+        },
+    };
+    // ILU(0) of a symmetric M-matrix is symmetric (it is IC(0)), so CG may use either
+    let use_cg = settings.solver == PressureSolverKind::Auto && sys.symmetric;
+    let rep = if use_cg {
+        krylov::cg(&sys.matrix, &sys.rhs, &mut x, &pre, settings.tolerance, settings.max_iterations)
+    } else {
+        krylov::bicgstab(&sys.matrix, &sys.rhs, &mut x, &pre, settings.tolerance, settings.max_iterations)
+    };
+    let solve_s = t1.elapsed().as_secs_f64();
+    let nf = p.n_fluid;
+    for i in 0..nf {
+        p.pressure[i] = 0.0;
+    }
+    for (r, &i) in sys.particle.iter().enumerate() {
+        p.pressure[i as usize] = x[r];
+    }
+    wall.apply(p, nb, wall_dry);
+    let report = ProjectionReport {
+        solve: rep,
+        unknowns: sys.particle.len(),
+        free_surface: nf - sys.particle.len(),
+        used_cg: use_cg,
+        assembly_s,
+        solve_s,
+    };
+    (report, wall)
+}
+
+/// Pressure acceleration -(1/rho) grad P of every fluid particle by the paper's Eq. (22),
+///
+///   (1/rho grad P)_i = sum_j m_j (P_i / rho_i^2 + P_j / rho_j^2) grad_i W_ij,
+///
+/// over fluid and wall neighbours (walls carry their extrapolated pressure).
+pub fn pressure_acceleration(p: &Particles, nb: &Neighbours) -> Vec<Vec2> {
+    let m = p.mass;
+    (0..p.n_fluid)
+        .into_par_iter()
+        .map(|i| {
+            let (pi, ri) = (p.pressure[i], p.density[i]);
+            let ci = pi / (ri * ri);
+            let mut a = Vec2::zeros();
+            for q in nb.range(i) {
+                let j = nb.j[q] as usize;
+                let rj = p.density[j];
+                a -= nb.rij[q] * (m * (ci + p.pressure[j] / (rj * rj)) * nb.f[q]);
+            }
+            a
+        })
+        .collect()
+}

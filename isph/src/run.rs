@@ -1,0 +1,243 @@
+//! A whole run: time loop, output times, histories and the summary, as `isph run` does it.
+
+use crate::diagnostics;
+use crate::output::{self, ExtraField, OutputError};
+use crate::progress::{Progress, StepInfo};
+use crate::scene::Scene;
+use crate::simulation::{SimError, Simulation, StageTimes};
+use crate::surface;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// Options of a run that are not part of the scene.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Overrides numerics.dx_m [m].
+    pub dx_m: Option<f64>,
+    /// Overrides numerics.t_end_s [s].
+    pub t_end_s: Option<f64>,
+    /// No progress display.
+    pub quiet: bool,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub solver: String,
+    pub version: String,
+    pub scene: String,
+    pub status: String,
+    pub fluid_particles: usize,
+    pub wall_particles: usize,
+    pub dx_m: f64,
+    pub h_m: f64,
+    pub kernel: String,
+    pub threads: usize,
+    pub steps: u64,
+    pub t_end_s: f64,
+    pub t_reached_s: f64,
+    pub wall_time_s: f64,
+    pub mean_dt_s: f64,
+    pub min_dt_s: f64,
+    pub max_dt_s: f64,
+    /// Steps limited by each criterion.
+    pub dt_limiters: BTreeMap<String, u64>,
+    pub mean_poisson_iterations: f64,
+    pub max_poisson_iterations: usize,
+    pub poisson_not_converged: u64,
+    pub poisson_tolerance: f64,
+    /// Eq. (28) over fluid particles off the free surface, at the last step.
+    pub final_density_error: f64,
+    pub max_density_error: f64,
+    pub mass_initial_kg_per_m: f64,
+    pub mass_final_kg_per_m: f64,
+    pub mass_drift: f64,
+    pub particles_lost: usize,
+    pub wall_corrections: u64,
+    pub particle_steps_per_s: f64,
+    pub stage_seconds: StageTimes,
+    pub output_times_s: Vec<f64>,
+}
+
+/// Applies the command-line overrides to a scene and validates the result.
+pub fn apply_overrides(mut scene: Scene, opts: &RunOptions) -> Result<Scene, crate::scene::SceneError> {
+    if let Some(dx) = opts.dx_m {
+        scene.numerics.dx_m = dx;
+    }
+    if let Some(t) = opts.t_end_s {
+        scene.numerics.t_end_s = t;
+        scene.output.times_s.retain(|&x| x <= t * (1.0 + 1e-12));
+        if let Some(h) = scene.output.history_interval_s {
+            scene.output.history_interval_s = Some(h.min(t));
+        }
+    }
+    scene.validate()?;
+    Ok(scene)
+}
+
+/// Runs a scene to its end time, writing every output into `out`.
+pub fn run(scene: Scene, out: &Path) -> Result<Summary, RunError> {
+    run_with(scene, out, false)
+}
+
+pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<Summary, RunError> {
+    let wall_start = Instant::now();
+    std::fs::create_dir_all(out).map_err(|source| OutputError::Io { path: out.to_path_buf(), source })?;
+    let mut sim = Simulation::new(scene)?;
+    let t_end = sim.scene.numerics.t_end_s;
+    let dx = sim.scene.numerics.dx_m;
+    let history_dt = sim.scene.output.history_interval_s.unwrap_or(t_end / 200.0);
+    let out_times = sim.scene.output.times_s.clone();
+    let mass0 = sim.particles.fluid_mass();
+    let mut progress = Progress::new(&sim.scene.name, t_end, quiet);
+
+    let mut front_rows: Vec<Vec<f64>> = Vec::new();
+    let mut derr_rows: Vec<Vec<f64>> = Vec::new();
+    let mut pvd: Vec<(f64, String)> = Vec::new();
+    let mut limiters: BTreeMap<String, u64> = BTreeMap::new();
+    let (mut it_sum, mut it_max, mut not_conv) = (0usize, 0usize, 0u64);
+    let (mut dt_min, mut dt_max) = (f64::INFINITY, 0.0f64);
+    let mut wall_corr = 0u64;
+    let mut max_derr = 0.0f64;
+    let mut last_derr = diagnostics::density_error(&sim.particles).0;
+    let mut next_out = 0usize;
+    let mut next_hist = 0.0;
+    let mut status = String::from("completed");
+    let mut error: Option<SimError> = None;
+
+    let record = |sim: &Simulation, front_rows: &mut Vec<Vec<f64>>, derr_rows: &mut Vec<Vec<f64>>| {
+        let (e_in, e_all, e_max) = diagnostics::density_error(&sim.particles);
+        front_rows.push(vec![sim.time, diagnostics::front_position(&sim.particles, &sim.nb_star, dx)]);
+        derr_rows.push(vec![sim.time, e_in, e_all, e_max, diagnostics::kinetic_energy(&sim.particles)]);
+    };
+    let write_outputs = |sim: &Simulation, t: f64, pvd: &mut Vec<(f64, String)>| -> Result<(), OutputError> {
+        let label = output::time_label(t);
+        if sim.scene.output.surface {
+            let lines = surface::isolines(&sim.particles, &sim.kernel, &sim.walls, dx, sim.periodic.map(|p| (p.x_min, p.x_max)));
+            output::write_surface(&out.join("surface").join(format!("{label}.csv")), &lines)?;
+        }
+        if sim.scene.output.vtu {
+            let file = format!("{label}.vtu");
+            let speed: Vec<f64> = sim.particles.vel.iter().map(|v| v.norm()).collect();
+            output::write_vtu(&out.join("fields").join(&file), &sim.particles, &[ExtraField { name: "speed", values: &speed }])?;
+            pvd.push((t, file));
+            output::write_pvd(&out.join("fields").join("fields.pvd"), pvd)?;
+        }
+        Ok(())
+    };
+
+    record(&sim, &mut front_rows, &mut derr_rows);
+    next_hist += history_dt;
+    while next_out < out_times.len() && out_times[next_out] <= 1e-12 {
+        write_outputs(&sim, 0.0, &mut pvd)?;
+        next_out += 1;
+    }
+    while sim.time < t_end * (1.0 - 1e-12) {
+        let mut event = t_end;
+        if next_out < out_times.len() {
+            event = event.min(out_times[next_out]);
+        }
+        let rep = match sim.step(event) {
+            Ok(r) => r,
+            Err(e) => {
+                status = format!("failed: {e}");
+                error = Some(e);
+                break;
+            }
+        };
+        *limiters.entry(rep.limiter.name().to_string()).or_default() += 1;
+        it_sum += rep.projection.solve.iterations;
+        it_max = it_max.max(rep.projection.solve.iterations);
+        not_conv += (!rep.projection.solve.converged) as u64;
+        dt_min = dt_min.min(rep.dt);
+        dt_max = dt_max.max(rep.dt);
+        wall_corr += rep.wall_corrections as u64;
+        let (e_in, _, _) = diagnostics::density_error(&sim.particles);
+        last_derr = e_in;
+        max_derr = max_derr.max(e_in);
+        if sim.time >= next_hist - 1e-12 * t_end {
+            record(&sim, &mut front_rows, &mut derr_rows);
+            while next_hist <= sim.time + 1e-12 * t_end {
+                next_hist += history_dt;
+            }
+        }
+        if next_out < out_times.len() && (sim.time - out_times[next_out]).abs() <= 1e-9 * t_end.max(1.0) {
+            write_outputs(&sim, out_times[next_out], &mut pvd)?;
+            next_out += 1;
+        }
+        progress.update(&StepInfo {
+            t: sim.time,
+            dt: rep.dt,
+            limiter: rep.limiter.name(),
+            poisson_iterations: rep.projection.solve.iterations,
+            particle_steps: sim.steps as f64 * sim.particles.n_fluid as f64,
+        });
+    }
+    progress.finish();
+    if front_rows.last().map(|r| r[0]) != Some(sim.time) {
+        record(&sim, &mut front_rows, &mut derr_rows);
+    }
+    output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &front_rows)?;
+    output::write_csv(
+        &out.join("density_error.csv"),
+        &["t_s", "density_error", "density_error_all_fluid", "density_error_max", "kinetic_energy_j_per_m"],
+        &derr_rows,
+    )?;
+    let wall_time = wall_start.elapsed().as_secs_f64();
+    let steps = sim.steps.max(1);
+    let summary = Summary {
+        solver: "isph".into(),
+        version: env!("CARGO_PKG_VERSION").into(),
+        scene: sim.scene.name.clone(),
+        status,
+        fluid_particles: sim.particles.n_fluid,
+        wall_particles: sim.particles.n_wall(),
+        dx_m: dx,
+        h_m: sim.kernel.h,
+        kernel: format!("{:?}", sim.kernel.kind),
+        threads: rayon::current_num_threads(),
+        steps: sim.steps,
+        t_end_s: t_end,
+        t_reached_s: sim.time,
+        wall_time_s: wall_time,
+        mean_dt_s: sim.time / steps as f64,
+        min_dt_s: if dt_min.is_finite() { dt_min } else { 0.0 },
+        max_dt_s: dt_max,
+        dt_limiters: limiters,
+        mean_poisson_iterations: it_sum as f64 / steps as f64,
+        max_poisson_iterations: it_max,
+        poisson_not_converged: not_conv,
+        poisson_tolerance: sim.scene.numerics.pressure.tolerance,
+        final_density_error: last_derr,
+        max_density_error: max_derr,
+        mass_initial_kg_per_m: mass0,
+        mass_final_kg_per_m: sim.particles.fluid_mass(),
+        mass_drift: (sim.particles.fluid_mass() - mass0) / mass0,
+        particles_lost: 0,
+        wall_corrections: wall_corr,
+        particle_steps_per_s: sim.steps as f64 * sim.particles.n_fluid as f64 / sim.times.total().max(1e-12),
+        stage_seconds: sim.times,
+        output_times_s: out_times,
+    };
+    let json = serde_json::to_vec_pretty(&summary).expect("summary serialises");
+    output::write_atomic(&out.join("summary.json"), &json)?;
+    if let Some(e) = error {
+        return Err(e.into());
+    }
+    Ok(summary)
+}
+
+/// The default output directory of a scene: `runs/<scene name>`.
+pub fn default_out(scene: &Scene) -> PathBuf {
+    PathBuf::from("runs").join(&scene.name)
+}

@@ -1,0 +1,47 @@
+//! Particle shifting of Lind, Xu, Stansby & Rogers (2012), J. Comput. Phys. 231:
+//!
+//!   dr_i = -D_i grad C_i,   D_i = A h |v_i| dt,
+//!   grad C_i = sum_j V_j [1 + R (W_ij / W(dx))^n] grad_i W_ij,  R = 0.2, n = 4 (their Eq. 9),
+//!
+//! with wall particles in the sum (a wall is "full" of particles), and, for particles on the
+//! free surface, only the component tangent to the surface (normal = -grad C / |grad C|),
+//! so that shifting never pulls the surface inward or pushes it outward. Each shift is capped.
+//! Velocities are not corrected by a Taylor term (the shift is a small fraction of dx).
+
+use crate::geometry::Vec2;
+use crate::kernel::Kernel;
+use crate::neighbours::Neighbours;
+use crate::particles::Particles;
+use rayon::prelude::*;
+
+/// Shift of every fluid particle [m].
+pub fn shifts(p: &Particles, nb: &Neighbours, kernel: &Kernel, dx: f64, dt: f64, coefficient: f64, max_shift: f64) -> Vec<Vec2> {
+    let m = p.mass;
+    let w_dx = kernel.w(dx);
+    (0..p.n_fluid)
+        .into_par_iter()
+        .map(|i| {
+            let mut grad_c = Vec2::zeros();
+            for q in nb.range(i) {
+                let j = nb.j[q] as usize;
+                let ratio = nb.w[q] / w_dx;
+                let corr = 1.0 + 0.2 * ratio.powi(4);
+                grad_c += nb.rij[q] * (m / p.density[j] * corr * nb.f[q]);
+            }
+            let d = coefficient * kernel.h * p.vel[i].norm() * dt;
+            let mut s = -grad_c * d;
+            if p.free_surface[i] {
+                let gn = grad_c.norm();
+                if gn > 0.0 {
+                    let n = -grad_c / gn;
+                    s -= n * s.dot(&n);
+                }
+            }
+            let len = s.norm();
+            if len > max_shift {
+                s *= max_shift / len;
+            }
+            s
+        })
+        .collect()
+}

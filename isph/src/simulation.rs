@@ -1,0 +1,337 @@
+//! Time stepping of the divergence-free projection ISPH (paper Sec. 3b):
+//!
+//! 1. viscous acceleration at r_t (Eqs. 23-24), if the scene is viscous;
+//! 2. predictor: r* = r_t + V_t dt (12), V* = V_t + (g + (1/rho) div tau) dt (13-14);
+//! 3. neighbours and kernel-sum density at r* (11), free-surface detection;
+//! 4. Poisson equation (15) for P_{t+1}, P = 0 on the free surface;
+//! 5. corrector: V_{t+1} = V* - (1/rho*) grad P_{t+1} dt (16, 18, 22),
+//!    r_{t+1} = r_t + (V_t + V_{t+1}) dt / 2 (17);
+//! 6. no particle through a wall, periodic wrap, and optional particle shifting.
+//!
+//! A step is computed into new arrays and committed only if every value is finite, so a run that
+//! goes unstable stops with the last good state and a diagnostic.
+
+use crate::boundary::Walls;
+use crate::diagnostics;
+use crate::geometry::Vec2;
+use crate::kernel::Kernel;
+use crate::neighbours::{self, Neighbours, PeriodicX};
+use crate::particles::{lattice_density, Particles};
+use crate::pressure::{self, ProjectionReport};
+use crate::scene::{Rheology, Scene, SurfacePressure, WallSlip};
+use crate::shifting;
+use crate::timestep::{self, FlowState, Limiter};
+use crate::viscosity;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::time::Instant;
+
+/// Why a run could not start or had to stop.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error("scene `{scene}` has no fluid particle: the regions lie entirely inside walls or are thinner than dx")]
+    NoFluid { scene: String },
+    #[error("unstable at step {step}, t = {time_s:.6} s: particle {particle} has non-finite {quantity}")]
+    NonFinite {
+        step: u64,
+        time_s: f64,
+        particle: usize,
+        quantity: &'static str,
+    },
+    #[error("particle {particle} escaped the walls at step {step}, t = {time_s:.6} s, position ({x:.4}, {y:.4}) m")]
+    Escaped {
+        step: u64,
+        time_s: f64,
+        particle: usize,
+        x: f64,
+        y: f64,
+    },
+}
+
+/// Seconds spent in each stage of the step.
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct StageTimes {
+    pub neighbours_s: f64,
+    pub viscosity_s: f64,
+    pub density_and_surface_s: f64,
+    pub poisson_assembly_s: f64,
+    pub poisson_solve_s: f64,
+    pub update_s: f64,
+    pub shifting_s: f64,
+}
+
+impl StageTimes {
+    pub fn total(&self) -> f64 {
+        self.neighbours_s + self.viscosity_s + self.density_and_surface_s + self.poisson_assembly_s + self.poisson_solve_s + self.update_s + self.shifting_s
+    }
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy)]
+pub struct StepReport {
+    pub dt: f64,
+    pub limiter: Limiter,
+    pub projection: ProjectionReport,
+    pub wall_corrections: usize,
+}
+
+pub struct Simulation {
+    pub scene: Scene,
+    pub kernel: Kernel,
+    pub walls: Walls,
+    pub particles: Particles,
+    pub periodic: Option<PeriodicX>,
+    /// Kernel sum of a full lattice times the mass [kg/m^3].
+    pub rho_lattice: f64,
+    pub gravity: Vec2,
+    pub time: f64,
+    pub steps: u64,
+    pub times: StageTimes,
+    /// Largest fluid acceleration of the last step [m/s^2].
+    pub last_a_max: f64,
+    /// Free-slip flag of every wall particle.
+    wall_free_slip: Vec<bool>,
+    /// How P = 0 at the free surface enters the Poisson equation.
+    surface: pressure::poisson::Surface,
+    /// Unit normal of every wall particle, pointing into the fluid.
+    wall_normal: Vec<Vec2>,
+    /// Wall particles above the free surface, held at P = 0 (see `pressure::poisson::WallPressure`).
+    wall_dry: Vec<bool>,
+    /// Neighbours at the current positions, if built.
+    nb_now: Option<Neighbours>,
+    /// Neighbours at the last r* (for front and diagnostics).
+    pub nb_star: Neighbours,
+    domain_lo: Vec2,
+    domain_hi: Vec2,
+}
+
+impl Simulation {
+    pub fn new(scene: Scene) -> Result<Self, SimError> {
+        let walls = Walls::from_scene(&scene);
+        let particles = Particles::from_scene(&scene, &walls);
+        if particles.n_fluid == 0 {
+            return Err(SimError::NoFluid { scene: scene.name.clone() });
+        }
+        let kernel = Kernel::new(scene.numerics.kernel, scene.h());
+        let rho_lattice = lattice_density(&kernel, scene.numerics.dx_m, particles.mass);
+        let periodic = scene.periodic.as_ref().map(|p| PeriodicX { x_min: p.x_min_m, x_max: p.x_max_m });
+        let (wall_free_slip, wall_normal) = (particles.n_fluid..particles.len())
+            .map(|w| {
+                let (shape, normal) = walls.owner_and_normal(particles.pos[w]);
+                (walls.shapes[shape].slip == WallSlip::FreeSlip, normal)
+            })
+            .unzip();
+        let mut lo = Vec2::repeat(f64::INFINITY);
+        let mut hi = Vec2::repeat(f64::NEG_INFINITY);
+        for q in &particles.pos {
+            lo = lo.inf(q);
+            hi = hi.sup(q);
+        }
+        let g = Vec2::new(scene.gravity_m_s2[0], scene.gravity_m_s2[1]);
+        let surface = match scene.numerics.free_surface.pressure_condition {
+            SurfacePressure::Dirichlet => pressure::poisson::Surface::Dirichlet,
+            SurfacePressure::GhostAir => pressure::poisson::Surface::GhostAir {
+                full: pressure::poisson::full_lattice_coefficient(&kernel, scene.numerics.dx_m, particles.mass, particles.rho0, scene.numerics.pressure.eta_over_h * kernel.h),
+            },
+        };
+        let mut sim = Self {
+            surface,
+            kernel,
+            walls,
+            periodic,
+            rho_lattice,
+            gravity: g,
+            time: 0.0,
+            steps: 0,
+            times: StageTimes::default(),
+            last_a_max: g.norm(),
+            wall_free_slip,
+            wall_normal,
+            wall_dry: vec![false; particles.n_wall()],
+            nb_now: None,
+            nb_star: Neighbours::default(),
+            domain_lo: lo,
+            domain_hi: hi,
+            particles,
+            scene,
+        };
+        let nb = sim.build_neighbours(&sim.particles.pos);
+        pressure::kernel_density(&mut sim.particles, &nb, sim.kernel.w(0.0), sim.rho_lattice);
+        pressure::detect_free_surface(&mut sim.particles, &nb, &sim.scene.numerics.free_surface);
+        sim.nb_star = nb.clone();
+        sim.nb_now = Some(nb);
+        Ok(sim)
+    }
+
+    fn build_neighbours(&self, pos: &[Vec2]) -> Neighbours {
+        neighbours::build(pos, self.particles.n_fluid, &self.kernel, self.periodic)
+    }
+
+    /// Dynamic viscosity [Pa s] if the scene has a viscous term.
+    fn viscosity_pa_s(&self) -> Option<f64> {
+        match self.scene.fluid.rheology {
+            Rheology::Inviscid => None,
+            Rheology::Newtonian { viscosity_pa_s } => Some(viscosity_pa_s),
+        }
+    }
+
+    /// The step the controller allows now, clipped to land on `next_event`.
+    pub fn next_dt(&self, next_event: f64) -> (f64, Limiter) {
+        let state = FlowState {
+            h: self.kernel.h,
+            v_max: diagnostics::max_speed(&self.particles),
+            a_max: self.last_a_max,
+            nu_max: self.viscosity_pa_s().map(|mu| mu / self.particles.rho0),
+        };
+        let (dt, lim) = timestep::choose(&self.scene.numerics.time_step, &state);
+        timestep::clip_to_event(self.time, dt, lim, next_event)
+    }
+
+    /// Advances the state by one step ending no later than `next_event`.
+    pub fn step(&mut self, next_event: f64) -> Result<StepReport, SimError> {
+        let (dt, limiter) = self.next_dt(next_event);
+        let nf = self.particles.n_fluid;
+        let g = self.gravity;
+
+        // 1. viscous acceleration at r_t
+        let t = Instant::now();
+        let a_visc: Option<Vec<Vec2>> = self.viscosity_pa_s().map(|mu| {
+            if self.nb_now.is_none() {
+                self.nb_now = Some(self.build_neighbours(&self.particles.pos));
+            }
+            let nb = self.nb_now.as_ref().unwrap();
+            let v = viscosity::viscous_velocities(&self.particles, nb, &self.wall_free_slip);
+            let grads = viscosity::velocity_gradients(&self.particles, nb, &v);
+            let mu = vec![mu; self.particles.len()];
+            viscosity::stress_divergence(&self.particles, nb, &grads, &mu)
+        });
+        self.times.viscosity_s += t.elapsed().as_secs_f64();
+
+        // 2. predictor, Eqs. (12)-(14)
+        let t = Instant::now();
+        let p = &self.particles;
+        let vstar: Vec<Vec2> = (0..nf)
+            .into_par_iter()
+            .map(|i| p.vel[i] + (g + a_visc.as_ref().map_or(Vec2::zeros(), |a| a[i])) * dt)
+            .collect();
+        let mut rstar = p.pos.clone();
+        rstar[..nf].par_iter_mut().zip(p.vel[..nf].par_iter()).for_each(|(r, v)| {
+            *r += v * dt;
+        });
+        if let Some(per) = self.periodic {
+            rstar[..nf].iter_mut().for_each(|r| r.x = per.wrap(r.x));
+        }
+        self.times.update_s += t.elapsed().as_secs_f64();
+
+        // 3. neighbours, density (11) and free surface at r*
+        let t = Instant::now();
+        let nb = self.build_neighbours(&rstar);
+        self.times.neighbours_s += t.elapsed().as_secs_f64();
+        let t = Instant::now();
+        let pos_t = std::mem::replace(&mut self.particles.pos, rstar);
+        pressure::kernel_density(&mut self.particles, &nb, self.kernel.w(0.0), self.rho_lattice);
+        pressure::detect_free_surface(&mut self.particles, &nb, &self.scene.numerics.free_surface);
+        self.times.density_and_surface_s += t.elapsed().as_secs_f64();
+
+        // 4. Poisson equation (15)
+        let settings = &self.scene.numerics.pressure;
+        let eta = settings.eta_over_h * self.kernel.h;
+        let (proj, _) = pressure::solve_pressure(&mut self.particles, &nb, &vstar, &self.wall_normal, dt, g, eta, settings, self.surface, &mut self.wall_dry);
+        self.times.poisson_assembly_s += proj.assembly_s;
+        self.times.poisson_solve_s += proj.solve_s;
+
+        // 5. corrector, Eqs. (16)-(18)
+        let t = Instant::now();
+        let a_p = pressure::pressure_acceleration(&self.particles, &nb);
+        let rstar = std::mem::replace(&mut self.particles.pos, pos_t);
+        drop(rstar);
+        let p = &self.particles;
+        let vnew: Vec<Vec2> = (0..nf).into_par_iter().map(|i| vstar[i] + a_p[i] * dt).collect();
+        let mut rnew: Vec<Vec2> = (0..nf).into_par_iter().map(|i| p.pos[i] + (p.vel[i] + vnew[i]) * (0.5 * dt)).collect();
+        let mut vnew = vnew;
+
+        // 6. walls and periodicity
+        let corrections = self.enforce_boundaries(&mut rnew, &mut vnew);
+        self.times.update_s += t.elapsed().as_secs_f64();
+        self.check_state(&rnew, &vnew)?;
+
+        let a_max = (0..nf).map(|i| (vnew[i] - self.particles.vel[i]).norm() / dt).fold(0.0, f64::max);
+        self.particles.pos[..nf].copy_from_slice(&rnew);
+        self.particles.vel[..nf].copy_from_slice(&vnew);
+        self.nb_now = None;
+
+        if let Some(sh) = self.scene.shifting.clone() {
+            let t = Instant::now();
+            let nb1 = self.build_neighbours(&self.particles.pos);
+            self.times.neighbours_s += t.elapsed().as_secs_f64();
+            let t = Instant::now();
+            let dx = self.scene.numerics.dx_m;
+            let ds = shifting::shifts(&self.particles, &nb1, &self.kernel, dx, dt, sh.coefficient, sh.max_shift_over_dx * dx);
+            let mut r: Vec<Vec2> = (0..nf).map(|i| self.particles.pos[i] + ds[i]).collect();
+            let mut v = self.particles.vel[..nf].to_vec();
+            self.enforce_boundaries(&mut r, &mut v);
+            self.check_state(&r, &v)?;
+            self.particles.pos[..nf].copy_from_slice(&r);
+            self.particles.vel[..nf].copy_from_slice(&v);
+            self.times.shifting_s += t.elapsed().as_secs_f64();
+        }
+
+        self.nb_star = nb;
+        self.last_a_max = a_max;
+        self.time += dt;
+        self.steps += 1;
+        Ok(StepReport {
+            dt,
+            limiter,
+            projection: proj,
+            wall_corrections: corrections,
+        })
+    }
+
+    fn enforce_boundaries(&self, rnew: &mut [Vec2], vnew: &mut [Vec2]) -> usize {
+        let walls = &self.walls;
+        let old = &self.particles.pos;
+        let per = self.periodic;
+        rnew.par_iter_mut()
+            .zip(vnew.par_iter_mut())
+            .enumerate()
+            .map(|(i, (r, v))| {
+                let hit = !walls.shapes.is_empty() && walls.keep_out(old[i], r, v);
+                if let Some(p) = per {
+                    r.x = p.wrap(r.x);
+                }
+                hit as usize
+            })
+            .sum()
+    }
+
+    /// Rejects a state with a non-finite value or a particle outside the walls' extent.
+    fn check_state(&self, r: &[Vec2], v: &[Vec2]) -> Result<(), SimError> {
+        let p = &self.particles;
+        let step = self.steps + 1;
+        for i in 0..p.n_fluid {
+            let quantity = if !(v[i].x.is_finite() && v[i].y.is_finite()) {
+                Some("velocity")
+            } else if !(r[i].x.is_finite() && r[i].y.is_finite()) {
+                Some("position")
+            } else if !p.pressure[i].is_finite() {
+                Some("pressure")
+            } else {
+                None
+            };
+            if let Some(quantity) = quantity {
+                return Err(SimError::NonFinite { step, time_s: self.time, particle: i, quantity });
+            }
+        }
+        if !self.walls.shapes.is_empty() {
+            let pad = 2.0 * self.kernel.support();
+            for (i, q) in r.iter().enumerate() {
+                let outside_x = self.periodic.is_none() && (q.x < self.domain_lo.x - pad || q.x > self.domain_hi.x + pad);
+                if outside_x || q.y < self.domain_lo.y - pad {
+                    return Err(SimError::Escaped { step, time_s: self.time, particle: i, x: q.x, y: q.y });
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,97 @@
+//! Time-step control: fixed, or adaptive from the limits that apply to the scene's physics.
+//!
+//!   dt_cfl   = cfl h / |v|_max                       (advection, Shao & Lo 2003)
+//!   dt_visc  = viscous_number rho h^2 / mu_max       (explicit viscosity, Morris et al. 1997)
+//!   dt_force = force_number sqrt(h / |a|_max)        (body and pressure accelerations, Monaghan 1992)
+//!
+//! and the step is shortened to land exactly on output times and on t_end.
+
+use crate::scene::TimeStep;
+use serde::Serialize;
+
+/// Which limit set the step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash, PartialOrd, Ord)]
+#[serde(rename_all = "snake_case")]
+pub enum Limiter {
+    Fixed,
+    Cfl,
+    Viscous,
+    Force,
+    DtMax,
+    Output,
+}
+
+impl Limiter {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Limiter::Fixed => "fixed",
+            Limiter::Cfl => "cfl",
+            Limiter::Viscous => "viscous",
+            Limiter::Force => "force",
+            Limiter::DtMax => "dt_max",
+            Limiter::Output => "output",
+        }
+    }
+}
+
+/// The inputs of the adaptive limits.
+#[derive(Debug, Clone, Copy)]
+pub struct FlowState {
+    /// Smoothing length [m].
+    pub h: f64,
+    /// Largest fluid speed [m/s].
+    pub v_max: f64,
+    /// Largest fluid acceleration of the last step (gravity at the first) [m/s^2].
+    pub a_max: f64,
+    /// Largest kinematic viscosity [m^2/s], if the scene is viscous.
+    pub nu_max: Option<f64>,
+}
+
+/// The step from `t` that the controller allows, before output clipping.
+pub fn choose(ts: &TimeStep, s: &FlowState) -> (f64, Limiter) {
+    match *ts {
+        TimeStep::Fixed { dt_s } => (dt_s, Limiter::Fixed),
+        TimeStep::Adaptive {
+            cfl,
+            viscous_number,
+            force_number,
+            dt_max_s,
+        } => {
+            let mut best = (dt_max_s, Limiter::DtMax);
+            let mut consider = |dt: f64, l: Limiter| {
+                if dt.is_finite() && dt > 0.0 && dt < best.0 {
+                    best = (dt, l);
+                }
+            };
+            if s.v_max > 0.0 {
+                consider(cfl * s.h / s.v_max, Limiter::Cfl);
+            }
+            if let Some(nu) = s.nu_max {
+                if nu > 0.0 {
+                    consider(viscous_number * s.h * s.h / nu, Limiter::Viscous);
+                }
+            }
+            if s.a_max > 0.0 {
+                consider(force_number * (s.h / s.a_max).sqrt(), Limiter::Force);
+            }
+            best
+        }
+    }
+}
+
+/// Shortens dt so that the step ends exactly on the next event time (output or t_end) when it
+/// would pass it or stop just short of it.
+pub fn clip_to_event(t: f64, dt: f64, limiter: Limiter, next_event: f64) -> (f64, Limiter) {
+    let gap = next_event - t;
+    if gap <= 0.0 {
+        return (dt, limiter);
+    }
+    if dt >= gap * (1.0 - 1e-9) {
+        (gap, Limiter::Output)
+    } else if dt > 0.5 * gap && limiter != Limiter::Fixed {
+        // two nearly equal steps instead of a long one and a sliver
+        (0.5 * gap, Limiter::Output)
+    } else {
+        (dt, limiter)
+    }
+}

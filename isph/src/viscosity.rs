@@ -1,0 +1,97 @@
+//! The viscous stress divergence (1/rho) div tau of Eq. (2), discretised as the paper's Eq. (23)
+//!
+//!   (1/rho) div tau_i = sum_j m_j (tau_i / rho_i^2 + tau_j / rho_j^2) . grad_i W_ij,
+//!
+//! with tau = 2 mu S (Eq. 3) and S from velocity gradients in the difference form of Eq. (24),
+//!
+//!   (grad v)_i = sum_j V_j (v_j - v_i) (x) grad_i W_ij,     V_j = m_j / rho_j,
+//!
+//! which is exact for uniform velocity (no kernel-gradient correction is applied). The
+//! viscosity enters as one value per particle, so a rheology (Herschel-Bulkley) or an eddy
+//! viscosity (Smagorinsky) only has to fill that array.
+//!
+//! Wall particles carry the mirrored fluid velocity v_w = -sum_f omega_wf v_f for no-slip and
+//! the copy +sum_f omega_wf v_f for free slip (Adami et al. 2012, Eq. 22, walls at rest).
+
+use crate::geometry::Vec2;
+use crate::neighbours::Neighbours;
+use crate::particles::Particles;
+use nalgebra::Matrix2;
+use rayon::prelude::*;
+
+/// Velocity of every particle as the viscous term sees it: the fluid's own, and at walls the
+/// extrapolation above. `free_slip[k]` refers to wall particle `n_fluid + k`.
+pub fn viscous_velocities(p: &Particles, nb: &Neighbours, free_slip: &[bool]) -> Vec<Vec2> {
+    let nf = p.n_fluid;
+    let mut v = p.vel.clone();
+    v[nf..].par_iter_mut().enumerate().for_each(|(k, vw)| {
+        let w = nf + k;
+        let mut s = Vec2::zeros();
+        let mut ws = 0.0;
+        for q in nb.range(w) {
+            s += p.vel[nb.j[q] as usize] * nb.w[q];
+            ws += nb.w[q];
+        }
+        *vw = if ws > 0.0 {
+            let mean = s / ws;
+            if free_slip[k] {
+                mean
+            } else {
+                -mean
+            }
+        } else {
+            Vec2::zeros()
+        };
+    });
+    v
+}
+
+/// Velocity gradient tensor G_ab = d v_a / d x_b of every particle, Eq. (24).
+pub fn velocity_gradients(p: &Particles, nb: &Neighbours, v: &[Vec2]) -> Vec<Matrix2<f64>> {
+    let m = p.mass;
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut g = Matrix2::zeros();
+            for q in nb.range(i) {
+                let j = nb.j[q] as usize;
+                let grad = nb.rij[q] * nb.f[q];
+                g += (v[j] - v[i]) * grad.transpose() * (m / p.density[j]);
+            }
+            g
+        })
+        .collect()
+}
+
+/// Shear rate gamma_dot = sqrt(2 S:S) of Eq. (26) [1/s].
+#[inline]
+pub fn shear_rate(g: &Matrix2<f64>) -> f64 {
+    let s = (g + g.transpose()) * 0.5;
+    (2.0 * (s[(0, 0)].powi(2) + s[(1, 1)].powi(2) + 2.0 * s[(0, 1)].powi(2))).sqrt()
+}
+
+/// Viscous acceleration (1/rho) div tau of every fluid particle, Eq. (23), for the dynamic
+/// viscosity `mu[i]` [Pa s] of every particle (walls included).
+pub fn stress_divergence(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>], mu: &[f64]) -> Vec<Vec2> {
+    let m = p.mass;
+    let tau: Vec<Matrix2<f64>> = grads
+        .par_iter()
+        .zip(mu.par_iter())
+        .map(|(g, mu)| (g + g.transpose()) * *mu)
+        .collect();
+    (0..p.n_fluid)
+        .into_par_iter()
+        .map(|i| {
+            let ri = p.density[i];
+            let ti = tau[i] / (ri * ri);
+            let mut a = Vec2::zeros();
+            for q in nb.range(i) {
+                let j = nb.j[q] as usize;
+                let rj = p.density[j];
+                let t = ti + tau[j] / (rj * rj);
+                a += t * (nb.rij[q] * (nb.f[q] * m));
+            }
+            a
+        })
+        .collect()
+}
