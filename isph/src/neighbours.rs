@@ -28,6 +28,8 @@ pub struct Neighbours {
     pub w: Vec<f64>,
     /// (dW/dr)/r [1/m^4]: grad_i W_ij = f * r_ij.
     pub f: Vec<f64>,
+    /// Particle i of each pair (the row it belongs to).
+    pub i: Vec<u32>,
 }
 
 impl Neighbours {
@@ -162,7 +164,14 @@ impl Grid {
 /// Builds the neighbour lists of all particles at positions `pos`, of which the first `n_fluid`
 /// are fluid.
 pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<PeriodicX>) -> Neighbours {
-    let support = kernel.support();
+    build_with_skin(pos, n_fluid, kernel, periodic, 0.0)
+}
+
+/// As `build`, but listing pairs up to the support plus `skin` [m] (a Verlet list): pairs beyond
+/// the support carry W = 0, and `refresh` can move the list to positions that moved by less
+/// than skin / 2 each.
+pub fn build_with_skin(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<PeriodicX>, skin: f64) -> Neighbours {
+    let support = kernel.support() + skin;
     let grid = Grid::new(pos, support, periodic);
     let r2max = support * support;
     let n = pos.len();
@@ -196,10 +205,11 @@ pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<Per
                         cand.extend_from_slice(&grid.sorted[grid.cell_start[cell]..grid.cell_start[cell + 1]]);
                     }
                 }
-                // a periodic grid of fewer than 3 cells visits a cell twice; index order makes
-                // the list independent of the cell layout
-                cand.sort_unstable();
-                cand.dedup();
+                // a periodic grid of fewer than 3 cells visits a cell twice
+                if grid.periodic && grid.nx < 3 {
+                    cand.sort_unstable();
+                    cand.dedup();
+                }
                 let fluid_i = i < n_fluid;
                 for &j in &cand {
                     let j = j as usize;
@@ -231,11 +241,14 @@ pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<Per
         rij: Vec::with_capacity(total),
         w: Vec::with_capacity(total),
         f: Vec::with_capacity(total),
+        i: Vec::with_capacity(total),
     };
     out.start.push(0);
     for (counts, js, rs, ws, fs) in chunks {
         for c in counts {
             let last = *out.start.last().unwrap();
+            let row = out.start.len() - 1;
+            out.i.extend(std::iter::repeat_n(row as u32, c));
             out.start.push(last + c);
         }
         out.j.extend(js);
@@ -244,6 +257,26 @@ pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<Per
         out.f.extend(fs);
     }
     out
+}
+
+/// Recomputes the pair data of a Verlet list for new positions (same pairs).
+pub fn refresh(nb: &mut Neighbours, pos: &[Vec2], kernel: &Kernel, periodic: Option<PeriodicX>) {
+    let (is, js) = (&nb.i, &nb.j);
+    nb.rij
+        .par_iter_mut()
+        .zip(nb.w.par_iter_mut())
+        .zip(nb.f.par_iter_mut())
+        .enumerate()
+        .for_each(|(q, ((d, w), f))| {
+            let mut r = pos[is[q] as usize] - pos[js[q] as usize];
+            if let Some(p) = periodic {
+                r.x = p.image(r.x);
+            }
+            let len = r.norm();
+            *d = r;
+            *w = kernel.w(len);
+            *f = kernel.dw_over_r(len);
+        });
 }
 
 #[cfg(test)]

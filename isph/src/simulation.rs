@@ -97,8 +97,6 @@ pub struct Simulation {
     wall_normal: Vec<Vec2>,
     /// Wall particles above the free surface, held at P = 0 (see `pressure::poisson::WallPressure`).
     wall_dry: Vec<bool>,
-    /// Neighbours at the current positions, if built.
-    nb_now: Option<Neighbours>,
     /// Neighbours at the last r* (for front and diagnostics).
     pub nb_star: Neighbours,
     domain_lo: Vec2,
@@ -148,7 +146,6 @@ impl Simulation {
             wall_free_slip,
             wall_normal,
             wall_dry: vec![false; particles.n_wall()],
-            nb_now: None,
             nb_star: Neighbours::default(),
             domain_lo: lo,
             domain_hi: hi,
@@ -158,8 +155,7 @@ impl Simulation {
         let nb = sim.build_neighbours(&sim.particles.pos);
         pressure::kernel_density(&mut sim.particles, &nb, sim.kernel.w(0.0), sim.rho_lattice);
         pressure::detect_free_surface(&mut sim.particles, &nb, &sim.scene.numerics.free_surface);
-        sim.nb_star = nb.clone();
-        sim.nb_now = Some(nb);
+        sim.nb_star = nb;
         Ok(sim)
     }
 
@@ -193,17 +189,19 @@ impl Simulation {
         let nf = self.particles.n_fluid;
         let g = self.gravity;
 
-        // 1. viscous acceleration at r_t
+        // 1. viscous acceleration at r_t. The neighbour list is built once, at r_t, with a skin
+        // that covers the predictor's displacement, and refreshed at r* (a Verlet list).
+        let t = Instant::now();
+        let v_max = diagnostics::max_speed(&self.particles);
+        let skin = 2.0 * v_max * dt * 1.000_001 + 1e-12 * self.kernel.h;
+        let mut nb = neighbours::build_with_skin(&self.particles.pos, nf, &self.kernel, self.periodic, skin);
+        self.times.neighbours_s += t.elapsed().as_secs_f64();
         let t = Instant::now();
         let a_visc: Option<Vec<Vec2>> = self.viscosity_pa_s().map(|mu| {
-            if self.nb_now.is_none() {
-                self.nb_now = Some(self.build_neighbours(&self.particles.pos));
-            }
-            let nb = self.nb_now.as_ref().unwrap();
-            let v = viscosity::viscous_velocities(&self.particles, nb, &self.wall_free_slip);
-            let grads = viscosity::velocity_gradients(&self.particles, nb, &v);
+            let v = viscosity::viscous_velocities(&self.particles, &nb, &self.wall_free_slip);
+            let grads = viscosity::velocity_gradients(&self.particles, &nb, &v);
             let mu = vec![mu; self.particles.len()];
-            viscosity::stress_divergence(&self.particles, nb, &grads, &mu)
+            viscosity::stress_divergence(&self.particles, &nb, &grads, &mu)
         });
         self.times.viscosity_s += t.elapsed().as_secs_f64();
 
@@ -225,7 +223,7 @@ impl Simulation {
 
         // 3. neighbours, density (11) and free surface at r*
         let t = Instant::now();
-        let nb = self.build_neighbours(&rstar);
+        neighbours::refresh(&mut nb, &rstar, &self.kernel, self.periodic);
         self.times.neighbours_s += t.elapsed().as_secs_f64();
         let t = Instant::now();
         let pos_t = std::mem::replace(&mut self.particles.pos, rstar);
@@ -258,7 +256,6 @@ impl Simulation {
         let a_max = (0..nf).map(|i| (vnew[i] - self.particles.vel[i]).norm() / dt).fold(0.0, f64::max);
         self.particles.pos[..nf].copy_from_slice(&rnew);
         self.particles.vel[..nf].copy_from_slice(&vnew);
-        self.nb_now = None;
 
         if let Some(sh) = self.scene.shifting.clone() {
             let t = Instant::now();

@@ -184,6 +184,9 @@ pub fn assemble(p: &Particles, nb: &Neighbours, wall: &WallPressure, source: &[f
                 let mut b = -source[i];
                 entries.clear();
                 for q in nb.range(i) {
+                    if nb.f[q] == 0.0 {
+                        continue; // a Verlet-list pair outside the support
+                    }
                     let j = nb.j[q] as usize;
                     let r2 = nb.rij[q].norm_squared();
                     let rs = rho_i + p.density[j];
@@ -200,7 +203,7 @@ pub fn assemble(p: &Particles, nb: &Neighbours, wall: &WallPressure, source: &[f
                         let s = wall.inv_wsum[k];
                         for qq in nb.range(j) {
                             let f = nb.j[qq] as usize;
-                            if row_of[f] != u32::MAX {
+                            if row_of[f] != u32::MAX && nb.w[qq] != 0.0 {
                                 entries.push((row_of[f], -c_ij * nb.w[qq] * s));
                                 sym = false;
                             }
