@@ -89,7 +89,7 @@ fn real_main() -> Result<(), String> {
             let scene = Scene::from_file(&scene).map_err(|e| e.to_string())?;
             let scene = apply_overrides(scene, &opts).map_err(|e| e.to_string())?;
             let out = out.unwrap_or_else(|| default_out(&scene));
-            let s = run_with(scene, &out, quiet).map_err(|e| format!("{e} (outputs so far are in {})", out.display()))?;
+            let (s, _) = run_with(scene, &out, quiet).map_err(|e| format!("{e} (outputs so far are in {})", out.display()))?;
             println!(
                 "{}: {} fluid + {} wall particles, {} steps to t = {:.4} s in {:.2} s wall ({:.3e} particle-steps/s), mean Poisson iterations {:.1}, density error {:.3e}, status {}",
                 s.scene,

@@ -87,10 +87,11 @@ pub fn apply_overrides(mut scene: Scene, opts: &RunOptions) -> Result<Scene, cra
 
 /// Runs a scene to its end time, writing every output into `out`.
 pub fn run(scene: Scene, out: &Path) -> Result<Summary, RunError> {
-    run_with(scene, out, false)
+    run_with(scene, out, false).map(|(s, _)| s)
 }
 
-pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<Summary, RunError> {
+/// As `run`, optionally without progress display, also returning the final state.
+pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simulation), RunError> {
     let wall_start = Instant::now();
     std::fs::create_dir_all(out).map_err(|source| OutputError::Io { path: out.to_path_buf(), source })?;
     let mut sim = Simulation::new(scene)?;
@@ -234,7 +235,7 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<Summary, RunErr
     if let Some(e) = error {
         return Err(e.into());
     }
-    Ok(summary)
+    Ok((summary, sim))
 }
 
 /// The default output directory of a scene: `runs/<scene name>`.

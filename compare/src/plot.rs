@@ -1,0 +1,160 @@
+//! Figures with plotters, as PNG and SVG, text in the embedded DejaVu Sans (no system fonts).
+
+use crate::CompareError;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::Once;
+
+static FONT: Once = Once::new();
+const DEJAVU: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+fn register_font() {
+    FONT.call_once(|| {
+        if plotters::style::register_font("sans-serif", FontStyle::Normal, DEJAVU).is_err() {
+            panic!("the embedded DejaVu Sans does not parse as a font");
+        }
+    });
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy)]
+pub enum Style {
+    Line,
+    Markers,
+    /// Markers with vertical bars of +- this half-width.
+    MarkersWithBars(f64),
+}
+
+#[derive(Debug, Clone)]
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub style: Style,
+    pub color: RGBColor,
+}
+
+/// Colours that stay apart for the colour-blind (Okabe & Ito 2008).
+pub const PALETTE: [RGBColor; 6] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+];
+
+/// An x-y chart written to `<stem>.png` and `<stem>.svg`, each whole or not at all.
+pub fn xy_chart(stem: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<Vec<PathBuf>, CompareError> {
+    register_font();
+    let mut lo = (f64::INFINITY, f64::INFINITY);
+    let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+    for s in series {
+        for &(x, y) in &s.points {
+            let bar = if let Style::MarkersWithBars(b) = s.style { b } else { 0.0 };
+            lo = (lo.0.min(x), lo.1.min(y - bar));
+            hi = (hi.0.max(x), hi.1.max(y + bar));
+        }
+    }
+    if !lo.0.is_finite() {
+        lo = (0.0, 0.0);
+        hi = (1.0, 1.0);
+    }
+    let pad = |a: f64, b: f64| if b > a { 0.05 * (b - a) } else { 0.5 };
+    let (px, py) = (pad(lo.0, hi.0), pad(lo.1, hi.1));
+    let xr = (lo.0 - px)..(hi.0 + px);
+    let yr = (lo.1 - py)..(hi.1 + py);
+    let mut written = Vec::new();
+    if let Some(dir) = stem.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| CompareError::Plot {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
+    for ext in ["png", "svg"] {
+        let path = stem.with_extension(ext);
+        let tmp = stem.with_extension(format!("partial.{ext}"));
+        let err = |e: String| CompareError::Plot {
+            path: path.display().to_string(),
+            message: e,
+        };
+        {
+            let result = if ext == "png" {
+                let root = BitMapBackend::new(&tmp, (900, 600)).into_drawing_area();
+                draw(root, title, x_label, y_label, series, xr.clone(), yr.clone())
+            } else {
+                let root = SVGBackend::new(&tmp, (900, 600)).into_drawing_area();
+                draw(root, title, x_label, y_label, series, xr.clone(), yr.clone())
+            };
+            result.map_err(err)?;
+        }
+        std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    xr: std::ops::Range<f64>,
+    yr: std::ops::Range<f64>,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 26))
+        .margin(18)
+        .x_label_area_size(50)
+        .y_label_area_size(64)
+        .build_cartesian_2d(xr, yr)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style(("sans-serif", 17))
+        .axis_desc_style(("sans-serif", 19))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(e)?;
+    for s in series {
+        let c = s.color;
+        match s.style {
+            Style::Line => {
+                chart
+                    .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(2)))
+                    .map_err(e)?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+            }
+            Style::Markers | Style::MarkersWithBars(_) => {
+                if let Style::MarkersWithBars(b) = s.style {
+                    chart
+                        .draw_series(s.points.iter().map(|&(x, y)| PathElement::new(vec![(x, y - b), (x, y + b)], c.stroke_width(2))))
+                        .map_err(e)?;
+                }
+                chart
+                    .draw_series(s.points.iter().map(|&(x, y)| Circle::new((x, y), 5, c.filled())))
+                    .map_err(e)?
+                    .label(s.label.clone())
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
+            }
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 17))
+        .draw()
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
