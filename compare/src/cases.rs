@@ -43,8 +43,14 @@ pub fn water_front_cases() -> Vec<FrontCase> {
             title: "Dam break, Martin & Moyce (1952), n^2 = 2",
             length_m: 0.05715,
             experiments: vec![
-                ("Martin & Moyce (1952), a = 2.25 in", "martin_moyce_1952_surge_n2_2_a2p25in.csv"),
-                ("Martin & Moyce (1952), a = 1.125 in", "martin_moyce_1952_surge_n2_2_a1p125in.csv"),
+                (
+                    "Martin & Moyce (1952), a = 2.25 in",
+                    "martin_moyce_1952_surge_n2_2_a2p25in.csv",
+                ),
+                (
+                    "Martin & Moyce (1952), a = 1.125 in",
+                    "martin_moyce_1952_surge_n2_2_a1p125in.csv",
+                ),
             ],
             consensus: vec![],
             consensus_spread: 0.0,

@@ -24,19 +24,37 @@ impl Dataset {
             .take_while(|l| l.starts_with('#'))
             .map(|l| l.trim_start_matches('#').trim().to_string())
             .collect();
-        let body: String = text.lines().filter(|l| !l.starts_with('#')).collect::<Vec<_>>().join("\n");
-        let mut rdr = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(body.as_bytes());
-        let columns = rdr.headers().map_err(|e| err(e.to_string()))?.iter().map(str::to_string).collect::<Vec<_>>();
+        let body: String = text
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let mut rdr = csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(body.as_bytes());
+        let columns = rdr
+            .headers()
+            .map_err(|e| err(e.to_string()))?
+            .iter()
+            .map(str::to_string)
+            .collect::<Vec<_>>();
         let mut rows = Vec::new();
         for (k, rec) in rdr.records().enumerate() {
             let rec = rec.map_err(|e| err(e.to_string()))?;
             let row = rec
                 .iter()
-                .map(|v| v.parse::<f64>().map_err(|_| err(format!("data row {}: `{v}` is not a number", k + 1))))
+                .map(|v| {
+                    v.parse::<f64>()
+                        .map_err(|_| err(format!("data row {}: `{v}` is not a number", k + 1)))
+                })
                 .collect::<Result<Vec<f64>, _>>()?;
             rows.push(row);
         }
-        Ok(Self { provenance, columns, rows })
+        Ok(Self {
+            provenance,
+            columns,
+            rows,
+        })
     }
 
     /// Column k as a vector.
@@ -60,6 +78,9 @@ mod tests {
         assert_eq!(d.columns, vec!["T", "Z"]);
         assert_eq!(d.column(1), vec![1.0, 2.25]);
         std::fs::write(&f, "T,Z\n0.5,abc\n").unwrap();
-        assert!(Dataset::read(&f).unwrap_err().to_string().contains("`abc` is not a number"));
+        assert!(Dataset::read(&f)
+            .unwrap_err()
+            .to_string()
+            .contains("`abc` is not a number"));
     }
 }

@@ -34,7 +34,12 @@ pub struct FrontError {
 }
 
 /// Compares a dimensionless front history Z(T) with reference points in a window of T.
-pub fn compare_points(name: &str, sim: &[(f64, f64)], reference: &[(f64, f64)], t_window: (f64, f64)) -> Vec<FrontError> {
+pub fn compare_points(
+    name: &str,
+    sim: &[(f64, f64)],
+    reference: &[(f64, f64)],
+    t_window: (f64, f64),
+) -> Vec<FrontError> {
     reference
         .iter()
         .filter(|(t, _)| *t >= t_window.0 && *t <= t_window.1)

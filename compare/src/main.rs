@@ -5,7 +5,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "compare", version, about = "Compare isph with experiments and references, draw the paper's figures")]
+#[command(
+    name = "compare",
+    version,
+    about = "Compare isph with experiments and references, draw the paper's figures"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -31,8 +35,18 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Reproduce { out, data, quick, quiet } => {
-            let opts = compare::reproduce::Options { out, data, quick, quiet };
+        Command::Reproduce {
+            out,
+            data,
+            quick,
+            quiet,
+        } => {
+            let opts = compare::reproduce::Options {
+                out,
+                data,
+                quick,
+                quiet,
+            };
             match compare::reproduce::reproduce(&opts) {
                 Ok(r) => {
                     println!("report: {}", r.report.display());

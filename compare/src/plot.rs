@@ -44,13 +44,23 @@ pub const PALETTE: [RGBColor; 6] = [
 ];
 
 /// An x-y chart written to `<stem>.png` and `<stem>.svg`, each whole or not at all.
-pub fn xy_chart(stem: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> Result<Vec<PathBuf>, CompareError> {
+pub fn xy_chart(
+    stem: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<Vec<PathBuf>, CompareError> {
     register_font();
     let mut lo = (f64::INFINITY, f64::INFINITY);
     let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     for s in series {
         for &(x, y) in &s.points {
-            let bar = if let Style::MarkersWithBars(b) = s.style { b } else { 0.0 };
+            let bar = if let Style::MarkersWithBars(b) = s.style {
+                b
+            } else {
+                0.0
+            };
             lo = (lo.0.min(x), lo.1.min(y - bar));
             hi = (hi.0.max(x), hi.1.max(y + bar));
         }
@@ -136,7 +146,11 @@ where
             Style::Markers | Style::MarkersWithBars(_) => {
                 if let Style::MarkersWithBars(b) = s.style {
                     chart
-                        .draw_series(s.points.iter().map(|&(x, y)| PathElement::new(vec![(x, y - b), (x, y + b)], c.stroke_width(2))))
+                        .draw_series(
+                            s.points
+                                .iter()
+                                .map(|&(x, y)| PathElement::new(vec![(x, y - b), (x, y + b)], c.stroke_width(2))),
+                        )
                         .map_err(e)?;
                 }
                 chart

@@ -66,7 +66,11 @@ pub fn hydrostatic_check(sim: &isph::Simulation, depth_m: f64) -> HydrostaticChe
     let b = (sp - a * sy) / n;
     let g = sim.gravity.norm();
     let rho_g_h = p.rho0 * g * depth_m;
-    let resid = ((0..p.n_fluid).map(|i| (p.pressure[i] - (a * p.pos[i].y + b)).powi(2)).sum::<f64>() / n).sqrt();
+    let resid = ((0..p.n_fluid)
+        .map(|i| (p.pressure[i] - (a * p.pos[i].y + b)).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt();
     HydrostaticCheck {
         depth_m,
         bottom_pressure_pa: b,
@@ -90,7 +94,14 @@ fn load_scene(data: &Path, file: &str, quick: bool) -> Result<Scene, CompareErro
         "dambreak_water_mm.toml" => 0.14,
         _ => scene.numerics.t_end_s.min(0.5),
     };
-    Ok(apply_overrides(scene, &RunOptions { dx_m: Some(dx), t_end_s: Some(t_end), quiet: true })?)
+    Ok(apply_overrides(
+        scene,
+        &RunOptions {
+            dx_m: Some(dx),
+            t_end_s: Some(t_end),
+            quiet: true,
+        },
+    )?)
 }
 
 /// Runs everything and writes the report.
@@ -102,7 +113,17 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     let mut summaries = Vec::new();
     let mut md = String::new();
     writeln!(md, "# Validation report\n").unwrap();
-    writeln!(md, "Produced by `compare reproduce`{}; ISPH results by `isph` {} (divergence-free projection, paper Sec. 3b).\n", if opts.quick { " --quick (coarse, short runs)" } else { "" }, env!("CARGO_PKG_VERSION")).unwrap();
+    writeln!(
+        md,
+        "Produced by `compare reproduce`{}; ISPH results by `isph` {} (divergence-free projection, paper Sec. 3b).\n",
+        if opts.quick {
+            " --quick (coarse, short runs)"
+        } else {
+            ""
+        },
+        env!("CARGO_PKG_VERSION")
+    )
+    .unwrap();
     writeln!(md, "Scope today: the water cases of the ISPH core (tank at rest, two dam breaks). The mud dam break, the gate cases and the VOF references come with the mud-physics, OpenFOAM and comparison issues.\n").unwrap();
 
     // the tank at rest
@@ -114,10 +135,25 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     summaries.push(s);
     writeln!(md, "## Tank at rest (`hydrostatic.toml`)\n").unwrap();
     writeln!(md, "| quantity | value | criterion |\n|---|---:|---|").unwrap();
-    writeln!(md, "| bottom pressure from a linear fit of P(y) | {:.1} Pa | rho g H = {:.1} Pa within 2 % |", hydro.bottom_pressure_pa, hydro.rho_g_h_pa).unwrap();
+    writeln!(
+        md,
+        "| bottom pressure from a linear fit of P(y) | {:.1} Pa | rho g H = {:.1} Pa within 2 % |",
+        hydro.bottom_pressure_pa, hydro.rho_g_h_pa
+    )
+    .unwrap();
     writeln!(md, "| its error | {:+.2} % | |", 100.0 * hydro.bottom_pressure_error).unwrap();
-    writeln!(md, "| RMS deviation from the linear profile / rho g H | {:.2} % | |", 100.0 * hydro.profile_nonlinearity).unwrap();
-    writeln!(md, "| largest speed / sqrt(g H) at t_end | {:.2} % | below 1 % |\n", 100.0 * hydro.max_speed_m_s / hydro.sqrt_gh_m_s).unwrap();
+    writeln!(
+        md,
+        "| RMS deviation from the linear profile / rho g H | {:.2} % | |",
+        100.0 * hydro.profile_nonlinearity
+    )
+    .unwrap();
+    writeln!(
+        md,
+        "| largest speed / sqrt(g H) at t_end | {:.2} % | below 1 % |\n",
+        100.0 * hydro.max_speed_m_s / hydro.sqrt_gh_m_s
+    )
+    .unwrap();
 
     for (k, case) in water_front_cases().into_iter().enumerate() {
         say(opts, &format!("running {}", case.scene));
@@ -128,13 +164,37 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         let z = case.nondim(&read_front(&run_dir)?);
         let (series, errs) = front_case(&data, &case, &z, &s, PALETTE[k % PALETTE.len()])?;
         let stem = figs.join(format!("front_{name}"));
-        figures.extend(xy_chart(&stem, case.title, "T = t sqrt(2g/L)", "Z = x_front / L", &series)?);
+        figures.extend(xy_chart(
+            &stem,
+            case.title,
+            "T = t sqrt(2g/L)",
+            "Z = x_front / L",
+            &series,
+        )?);
         writeln!(md, "## {} (`{}`)\n", case.title, case.scene).unwrap();
-        writeln!(md, "{} fluid particles, dx = {:.5} m, {} steps, {:.1} s wall.\n", s.fluid_particles, s.dx_m, s.steps, s.wall_time_s).unwrap();
+        writeln!(
+            md,
+            "{} fluid particles, dx = {:.5} m, {} steps, {:.1} s wall.\n",
+            s.fluid_particles, s.dx_m, s.steps, s.wall_time_s
+        )
+        .unwrap();
         writeln!(md, "![front](figures/front_{name}.png)\n").unwrap();
-        writeln!(md, "| reference | T | Z reference | Z ISPH | error |\n|---|---:|---:|---:|---:|").unwrap();
+        writeln!(
+            md,
+            "| reference | T | Z reference | Z ISPH | error |\n|---|---:|---:|---:|---:|"
+        )
+        .unwrap();
         for e in &errs {
-            writeln!(md, "| {} | {:.3} | {:.3} | {:.3} | {:+.1} % |", e.reference, e.t_nondim, e.z_reference, e.z_simulated, 100.0 * e.relative_error).unwrap();
+            writeln!(
+                md,
+                "| {} | {:.3} | {:.3} | {:.3} | {:+.1} % |",
+                e.reference,
+                e.t_nondim,
+                e.z_reference,
+                e.z_simulated,
+                100.0 * e.relative_error
+            )
+            .unwrap();
         }
         writeln!(md).unwrap();
         front_errors.extend(errs.into_iter().map(|e| (name.clone(), e)));
@@ -144,11 +204,21 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     writeln!(md, "## Computational demand (cf. paper Table 2)\n").unwrap();
     writeln!(md, "| scene | fluid particles | steps | wall time [s] | mean Poisson iterations | threads |\n|---|---:|---:|---:|---:|---:|").unwrap();
     for s in &summaries {
-        writeln!(md, "| {} | {} | {} | {:.1} | {:.1} | {} |", s.scene, s.fluid_particles, s.steps, s.wall_time_s, s.mean_poisson_iterations, s.threads).unwrap();
+        writeln!(
+            md,
+            "| {} | {} | {} | {:.1} | {:.1} | {} |",
+            s.scene, s.fluid_particles, s.steps, s.wall_time_s, s.mean_poisson_iterations, s.threads
+        )
+        .unwrap();
     }
     let mut csv = String::from("scene,reference,t_nondim,z_reference,z_simulated,relative_error\n");
     for (scene, e) in &front_errors {
-        writeln!(csv, "{scene},{},{},{},{},{}", e.reference, e.t_nondim, e.z_reference, e.z_simulated, e.relative_error).unwrap();
+        writeln!(
+            csv,
+            "{scene},{},{},{},{},{}",
+            e.reference, e.t_nondim, e.z_reference, e.z_simulated, e.relative_error
+        )
+        .unwrap();
     }
     isph::output::write_atomic(&opts.out.join("front_errors.csv"), csv.as_bytes())?;
     let report = opts.out.join("report.md");
@@ -164,7 +234,13 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
 }
 
 /// The series of one front figure and the error points against every reference.
-fn front_case(data: &Path, case: &FrontCase, z: &[(f64, f64)], s: &Summary, color: plotters::style::RGBColor) -> Result<(Vec<Series>, Vec<FrontError>), CompareError> {
+fn front_case(
+    data: &Path,
+    case: &FrontCase,
+    z: &[(f64, f64)],
+    s: &Summary,
+    color: plotters::style::RGBColor,
+) -> Result<(Vec<Series>, Vec<FrontError>), CompareError> {
     let mut series = vec![Series {
         label: format!("ISPH, {} particles", s.fluid_particles),
         points: z.to_vec(),
@@ -175,7 +251,12 @@ fn front_case(data: &Path, case: &FrontCase, z: &[(f64, f64)], s: &Summary, colo
     let t_max = z.last().map(|p| p.0).unwrap_or(0.0);
     for (k, (label, file)) in case.experiments.iter().enumerate() {
         let d = Dataset::read(&data.join("experiments").join(file))?;
-        let pts: Vec<(f64, f64)> = d.rows.iter().map(|r| (r[0], r[1])).filter(|p| p.0 <= t_max * 1.05).collect();
+        let pts: Vec<(f64, f64)> = d
+            .rows
+            .iter()
+            .map(|r| (r[0], r[1]))
+            .filter(|p| p.0 <= t_max * 1.05)
+            .collect();
         errs.extend(compare_points(label, z, &pts, case.window));
         series.push(Series {
             label: label.to_string(),
@@ -185,7 +266,12 @@ fn front_case(data: &Path, case: &FrontCase, z: &[(f64, f64)], s: &Summary, colo
         });
     }
     if !case.consensus.is_empty() {
-        errs.extend(compare_points("SPH consensus (PySPH, SPlisHSPlasH IISPH)", z, &case.consensus, (0.0, f64::INFINITY)));
+        errs.extend(compare_points(
+            "SPH consensus (PySPH, SPlisHSPlasH IISPH)",
+            z,
+            &case.consensus,
+            (0.0, f64::INFINITY),
+        ));
         series.push(Series {
             label: format!("SPH consensus +- {} L", case.consensus_spread),
             points: case.consensus.clone(),

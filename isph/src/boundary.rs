@@ -167,11 +167,17 @@ impl Walls {
         for w in &self.shapes {
             let reach = w.half_thickness + min_gap;
             let (blo, bhi) = (w.lo - Vec2::repeat(reach), w.hi + Vec2::repeat(reach));
-            if new.x < blo.x && old.x < blo.x || new.x > bhi.x && old.x > bhi.x || new.y < blo.y && old.y < blo.y || new.y > bhi.y && old.y > bhi.y {
+            if new.x < blo.x && old.x < blo.x
+                || new.x > bhi.x && old.x > bhi.x
+                || new.y < blo.y && old.y < blo.y
+                || new.y > bhi.y && old.y > bhi.y
+            {
                 continue;
             }
             let crossed = w.half_thickness == 0.0
-                && w.line.segments().any(|(a, b)| segment_crossing(old, *new, a, b).is_some());
+                && w.line
+                    .segments()
+                    .any(|(a, b)| segment_crossing(old, *new, a, b).is_some());
             let s = Self::signed_distance(w, *new);
             if !crossed && s >= min_gap {
                 continue;
@@ -189,7 +195,9 @@ impl Walls {
             let (_, c, mut n) = best;
             // choose the normal pointing to the fluid side, judged from the old position
             let old_side = (old - c).dot(&n);
-            if old_side < 0.0 || (old_side == 0.0 && Self::signed_distance(w, c + n * 1e-9) < Self::signed_distance(w, c - n * 1e-9)) {
+            if old_side < 0.0
+                || (old_side == 0.0 && Self::signed_distance(w, c + n * 1e-9) < Self::signed_distance(w, c - n * 1e-9))
+            {
                 n = -n;
             }
             let along = *new - c - n * (*new - c).dot(&n);

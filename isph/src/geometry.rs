@@ -46,8 +46,20 @@ impl Polyline {
                 let left_normal = Vec2::new(-ab.y, ab.x).normalize();
                 // a closed polyline (last point = first) has a corner at its first vertex too
                 let closed = n > 3 && (self.points[0] - self.points[n - 1]).norm() < 1e-12;
-                let prev_pt = if k > 0 { Some(self.points[k - 1]) } else if closed { Some(self.points[n - 2]) } else { None };
-                let next_pt = if k + 2 < n { Some(self.points[k + 2]) } else if closed { Some(self.points[1]) } else { None };
+                let prev_pt = if k > 0 {
+                    Some(self.points[k - 1])
+                } else if closed {
+                    Some(self.points[n - 2])
+                } else {
+                    None
+                };
+                let next_pt = if k + 2 < n {
+                    Some(self.points[k + 2])
+                } else if closed {
+                    Some(self.points[1])
+                } else {
+                    None
+                };
                 let normal = if let (true, Some(pp)) = (t <= 0.0, prev_pt) {
                     let prev = a - pp;
                     (left_normal + Vec2::new(-prev.y, prev.x).normalize()).normalize()
@@ -125,9 +137,20 @@ mod tests {
         assert!((d - 0.1 * 2f64.sqrt()).abs() < 1e-12 && s == -1.0);
         let (d, s) = tank.signed_side_distance(Vec2::new(0.05, 0.05));
         assert!((d - 0.05).abs() < 1e-12 && s == 1.0);
-        let t = segment_crossing(Vec2::new(0.5, 0.1), Vec2::new(0.5, -0.1), Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0));
+        let t = segment_crossing(
+            Vec2::new(0.5, 0.1),
+            Vec2::new(0.5, -0.1),
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+        );
         assert!((t.unwrap() - 0.5).abs() < 1e-12);
-        assert!(point_in_polygon(Vec2::new(0.2, 0.2), &[Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]));
-        assert!(!point_in_polygon(Vec2::new(0.8, 0.8), &[Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]));
+        assert!(point_in_polygon(
+            Vec2::new(0.2, 0.2),
+            &[Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]
+        ));
+        assert!(!point_in_polygon(
+            Vec2::new(0.8, 0.8),
+            &[Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0)]
+        ));
     }
 }

@@ -108,15 +108,8 @@ impl Ilu0 {
         let idx: Vec<usize> = a.indices().to_vec();
         let mut val: Vec<f64> = a.data().to_vec();
         let mut diag = vec![usize::MAX; n];
-        for i in 0..n {
-            for p in ip[i]..ip[i + 1] {
-                if idx[p] == i {
-                    diag[i] = p;
-                }
-            }
-            if diag[i] == usize::MAX {
-                return None;
-            }
+        for (i, d) in diag.iter_mut().enumerate() {
+            *d = ip[i] + idx[ip[i]..ip[i + 1]].iter().position(|&c| c == i)?;
         }
         let mut pos = vec![usize::MAX; n];
         for i in 0..n {
@@ -178,14 +171,22 @@ pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64
     let bn = norm(b);
     if bn == 0.0 {
         x.iter_mut().for_each(|v| *v = 0.0);
-        return SolveReport { iterations: 0, relative_residual: 0.0, converged: true };
+        return SolveReport {
+            iterations: 0,
+            relative_residual: 0.0,
+            converged: true,
+        };
     }
     let mut r = vec![0.0; n];
     spmv(a, x, &mut r);
     fill(&mut r, |k, v| b[k] - v);
     let mut rel = norm(&r) / bn;
     if rel <= tol {
-        return SolveReport { iterations: 0, relative_residual: rel, converged: true };
+        return SolveReport {
+            iterations: 0,
+            relative_residual: rel,
+            converged: true,
+        };
     }
     let mut z = vec![0.0; n];
     m.apply(&r, &mut z);
@@ -196,14 +197,22 @@ pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64
         spmv(a, &p, &mut ap);
         let pap = dot(&p, &ap);
         if pap <= 0.0 || !pap.is_finite() {
-            return SolveReport { iterations: it, relative_residual: rel, converged: false };
+            return SolveReport {
+                iterations: it,
+                relative_residual: rel,
+                converged: false,
+            };
         }
         let alpha = rz / pap;
         fill(x, |k, v| v + alpha * p[k]);
         fill(&mut r, |k, v| v - alpha * ap[k]);
         rel = norm(&r) / bn;
         if rel <= tol {
-            return SolveReport { iterations: it, relative_residual: rel, converged: true };
+            return SolveReport {
+                iterations: it,
+                relative_residual: rel,
+                converged: true,
+            };
         }
         m.apply(&r, &mut z);
         let rz_new = dot(&r, &z);
@@ -211,23 +220,42 @@ pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64
         rz = rz_new;
         fill(&mut p, |k, v| z[k] + beta * v);
     }
-    SolveReport { iterations: max_iter, relative_residual: rel, converged: false }
+    SolveReport {
+        iterations: max_iter,
+        relative_residual: rel,
+        converged: false,
+    }
 }
 
 /// Right-preconditioned BiCGSTAB for a general square A, warm-started from `x`.
-pub fn bicgstab(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64, max_iter: usize) -> SolveReport {
+pub fn bicgstab(
+    a: &CsMat<f64>,
+    b: &[f64],
+    x: &mut [f64],
+    m: &Preconditioner,
+    tol: f64,
+    max_iter: usize,
+) -> SolveReport {
     let n = b.len();
     let bn = norm(b);
     if bn == 0.0 {
         x.iter_mut().for_each(|v| *v = 0.0);
-        return SolveReport { iterations: 0, relative_residual: 0.0, converged: true };
+        return SolveReport {
+            iterations: 0,
+            relative_residual: 0.0,
+            converged: true,
+        };
     }
     let mut r = vec![0.0; n];
     spmv(a, x, &mut r);
     fill(&mut r, |k, v| b[k] - v);
     let mut rel = norm(&r) / bn;
     if rel <= tol {
-        return SolveReport { iterations: 0, relative_residual: rel, converged: true };
+        return SolveReport {
+            iterations: 0,
+            relative_residual: rel,
+            converged: true,
+        };
     }
     let r_hat = r.clone();
     let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
@@ -240,7 +268,11 @@ pub fn bicgstab(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, to
     for it in 1..=max_iter {
         let rho_new = dot(&r_hat, &r);
         if rho_new == 0.0 || !rho_new.is_finite() {
-            return SolveReport { iterations: it, relative_residual: rel, converged: false };
+            return SolveReport {
+                iterations: it,
+                relative_residual: rel,
+                converged: false,
+            };
         }
         let beta = (rho_new / rho) * (alpha / omega);
         rho = rho_new;
@@ -249,14 +281,22 @@ pub fn bicgstab(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, to
         spmv(a, &y, &mut v);
         let rv = dot(&r_hat, &v);
         if rv == 0.0 || !rv.is_finite() {
-            return SolveReport { iterations: it, relative_residual: rel, converged: false };
+            return SolveReport {
+                iterations: it,
+                relative_residual: rel,
+                converged: false,
+            };
         }
         alpha = rho / rv;
         axpy_into(&mut s, &r, -alpha, &v);
         let sn = norm(&s) / bn;
         if sn <= tol {
             fill(x, |k, v| v + alpha * y[k]);
-            return SolveReport { iterations: it, relative_residual: sn, converged: true };
+            return SolveReport {
+                iterations: it,
+                relative_residual: sn,
+                converged: true,
+            };
         }
         m.apply(&s, &mut z);
         spmv(a, &z, &mut t);
@@ -266,13 +306,25 @@ pub fn bicgstab(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, to
         axpy_into(&mut r, &s, -omega, &t);
         rel = norm(&r) / bn;
         if rel <= tol {
-            return SolveReport { iterations: it, relative_residual: rel, converged: true };
+            return SolveReport {
+                iterations: it,
+                relative_residual: rel,
+                converged: true,
+            };
         }
         if omega == 0.0 {
-            return SolveReport { iterations: it, relative_residual: rel, converged: false };
+            return SolveReport {
+                iterations: it,
+                relative_residual: rel,
+                converged: false,
+            };
         }
     }
-    SolveReport { iterations: max_iter, relative_residual: rel, converged: false }
+    SolveReport {
+        iterations: max_iter,
+        relative_residual: rel,
+        converged: false,
+    }
 }
 
 #[cfg(test)]

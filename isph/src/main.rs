@@ -7,7 +7,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "isph", version, about = "2-D incompressible SPH for free-surface mudflow (Ghadampour et al. 2013)")]
+#[command(
+    name = "isph",
+    version,
+    about = "2-D incompressible SPH for free-surface mudflow (Ghadampour et al. 2013)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -85,11 +89,16 @@ fn real_main() -> Result<(), String> {
             quiet,
         } => {
             set_threads(threads)?;
-            let opts = RunOptions { dx_m: dx, t_end_s: t_end, quiet };
+            let opts = RunOptions {
+                dx_m: dx,
+                t_end_s: t_end,
+                quiet,
+            };
             let scene = Scene::from_file(&scene).map_err(|e| e.to_string())?;
             let scene = apply_overrides(scene, &opts).map_err(|e| e.to_string())?;
             let out = out.unwrap_or_else(|| default_out(&scene));
-            let (s, _) = run_with(scene, &out, quiet).map_err(|e| format!("{e} (outputs so far are in {})", out.display()))?;
+            let (s, _) =
+                run_with(scene, &out, quiet).map_err(|e| format!("{e} (outputs so far are in {})", out.display()))?;
             println!(
                 "{}: {} fluid + {} wall particles, {} steps to t = {:.4} s in {:.2} s wall ({:.3e} particle-steps/s), mean Poisson iterations {:.1}, density error {:.3e}, status {}",
                 s.scene,
@@ -128,7 +137,16 @@ fn real_main() -> Result<(), String> {
                 let r = isph::bench::measure(n, 5, steps);
                 println!(
                     "| {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} | {:.3e} |",
-                    r.fluid_particles, r.wall_particles, r.threads, r.ms_per_step, r.neighbours_ms, r.assembly_ms, r.solve_ms, r.rest_ms, r.mean_poisson_iterations, r.particle_steps_per_s
+                    r.fluid_particles,
+                    r.wall_particles,
+                    r.threads,
+                    r.ms_per_step,
+                    r.neighbours_ms,
+                    r.assembly_ms,
+                    r.solve_ms,
+                    r.rest_ms,
+                    r.mean_poisson_iterations,
+                    r.particle_steps_per_s
                 );
             }
             Ok(())

@@ -3,8 +3,9 @@
 //! Particles are binned into square cells at least one kernel support wide (counting sort, stable
 //! in particle index); each particle then scans the 3x3 block of cells around its own. Neighbour
 //! lists are stored in compressed rows with the pair data every operator needs (r_ij, W_ij and
-//! (dW/dr)/r). Work is split into fixed chunks of particles and the chunks are concatenated in
-//! order, so the lists are identical for any number of threads.
+//! (dW/dr)/r); each list runs cell by cell in a fixed order. Work is split into fixed chunks of
+//! particles and the chunks are concatenated in order, so the lists are identical for any
+//! number of threads.
 //!
 //! Fluid particles list every particle within the support except themselves; wall particles list
 //! only fluid particles (walls never interact with walls).
@@ -14,6 +15,9 @@ use crate::kernel::Kernel;
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
+
+/// One chunk's rows: counts, j, r_ij, W, (dW/dr)/r.
+type ChunkRows = (Vec<usize>, Vec<u32>, Vec<Vec2>, Vec<f64>, Vec<f64>);
 
 /// Neighbour lists in compressed-row form.
 #[derive(Debug, Clone, Default)]
@@ -170,19 +174,29 @@ pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<Per
 /// As `build`, but listing pairs up to the support plus `skin` [m] (a Verlet list): pairs beyond
 /// the support carry W = 0, and `refresh` can move the list to positions that moved by less
 /// than skin / 2 each.
-pub fn build_with_skin(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<PeriodicX>, skin: f64) -> Neighbours {
+pub fn build_with_skin(
+    pos: &[Vec2],
+    n_fluid: usize,
+    kernel: &Kernel,
+    periodic: Option<PeriodicX>,
+    skin: f64,
+) -> Neighbours {
     let support = kernel.support() + skin;
     let grid = Grid::new(pos, support, periodic);
     let r2max = support * support;
     let n = pos.len();
-    let chunks: Vec<(Vec<usize>, Vec<u32>, Vec<Vec2>, Vec<f64>, Vec<f64>)> = (0..n.div_ceil(CHUNK))
+    let chunks: Vec<ChunkRows> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
             let range = c * CHUNK..((c + 1) * CHUNK).min(n);
             let mut counts = Vec::with_capacity(range.len());
             let cap = range.len() * 24;
-            let (mut js, mut rs, mut ws, mut fs) =
-                (Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap), Vec::with_capacity(cap));
+            let (mut js, mut rs, mut ws, mut fs) = (
+                Vec::with_capacity(cap),
+                Vec::with_capacity(cap),
+                Vec::with_capacity(cap),
+                Vec::with_capacity(cap),
+            );
             let mut cand: Vec<u32> = Vec::with_capacity(64);
             for i in range {
                 let before = js.len();
@@ -317,8 +331,11 @@ mod tests {
         for periodic in [None, Some(PeriodicX { x_min: 0.0, x_max: 1.0 })] {
             let nb = build(&pos, 500, &k, periodic);
             let reference = brute(&pos, 500, k.support(), periodic);
-            for i in 0..pos.len() {
-                assert_eq!(&nb.j[nb.range(i)], &reference[i][..], "particle {i}");
+            for (i, expected) in reference.iter().enumerate() {
+                // lists run cell by cell; as sets they must equal the brute-force ones
+                let mut got = nb.j[nb.range(i)].to_vec();
+                got.sort_unstable();
+                assert_eq!(&got, expected, "particle {i}");
             }
         }
     }

@@ -10,7 +10,9 @@ use crate::geometry::Vec2;
 use crate::particles::Particles;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use vtkio::model::{Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, UnstructuredGridPiece, Version, VertexNumbers, Vtk};
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, UnstructuredGridPiece, Version, VertexNumbers, Vtk,
+};
 
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
@@ -46,7 +48,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 }
 
 fn tmp_path(path: &Path) -> PathBuf {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     path.with_file_name(format!(".{name}.partial"))
 }
 
@@ -78,7 +83,12 @@ pub fn write_surface(path: &Path, lines: &[Vec<Vec2>]) -> Result<(), OutputError
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(["x_m", "y_m", "polyline"]).expect("in-memory CSV");
     for r in rows {
-        w.write_record([format!("{:.9e}", r[0]), format!("{:.9e}", r[1]), format!("{}", r[2] as usize)]).expect("in-memory CSV");
+        w.write_record([
+            format!("{:.9e}", r[0]),
+            format!("{:.9e}", r[1]),
+            format!("{}", r[2] as usize),
+        ])
+        .expect("in-memory CSV");
     }
     write_atomic(path, &w.into_inner().expect("in-memory CSV"))
 }
@@ -134,7 +144,8 @@ pub fn write_vtu(path: &Path, p: &Particles, extra: &[ExtraField]) -> Result<(),
 
 /// Writes the ParaView collection that indexes the VTU files by time.
 pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> Result<(), OutputError> {
-    let mut s = String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n");
+    let mut s =
+        String::from("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n  <Collection>\n");
     for (t, file) in entries {
         s.push_str(&format!("    <DataSet timestep=\"{t}\" part=\"0\" file=\"{file}\"/>\n"));
     }

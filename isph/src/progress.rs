@@ -26,9 +26,11 @@ impl Progress {
         let bar = if !quiet && std::io::stderr().is_terminal() {
             let b = ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr_with_hz(4));
             b.set_style(
-                ProgressStyle::with_template("{prefix} [{bar:30}] {percent:>3}% {elapsed_precise} ETA {eta_precise} {msg}")
-                    .expect("static template")
-                    .progress_chars("=> "),
+                ProgressStyle::with_template(
+                    "{prefix} [{bar:30}] {percent:>3}% {elapsed_precise} ETA {eta_precise} {msg}",
+                )
+                .expect("static template")
+                .progress_chars("=> "),
             );
             b.set_prefix(name.to_string());
             Some(b)

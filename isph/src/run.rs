@@ -93,7 +93,10 @@ pub fn run(scene: Scene, out: &Path) -> Result<Summary, RunError> {
 /// As `run`, optionally without progress display, also returning the final state.
 pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simulation), RunError> {
     let wall_start = Instant::now();
-    std::fs::create_dir_all(out).map_err(|source| OutputError::Io { path: out.to_path_buf(), source })?;
+    std::fs::create_dir_all(out).map_err(|source| OutputError::Io {
+        path: out.to_path_buf(),
+        source,
+    })?;
     let mut sim = Simulation::new(scene)?;
     let t_end = sim.scene.numerics.t_end_s;
     let dx = sim.scene.numerics.dx_m;
@@ -118,19 +121,41 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
 
     let record = |sim: &Simulation, front_rows: &mut Vec<Vec<f64>>, derr_rows: &mut Vec<Vec<f64>>| {
         let (e_in, e_all, e_max) = diagnostics::density_error(&sim.particles);
-        front_rows.push(vec![sim.time, diagnostics::front_position(&sim.particles, &sim.nb_star, dx)]);
-        derr_rows.push(vec![sim.time, e_in, e_all, e_max, diagnostics::kinetic_energy(&sim.particles)]);
+        front_rows.push(vec![
+            sim.time,
+            diagnostics::front_position(&sim.particles, &sim.nb_star, dx),
+        ]);
+        derr_rows.push(vec![
+            sim.time,
+            e_in,
+            e_all,
+            e_max,
+            diagnostics::kinetic_energy(&sim.particles),
+        ]);
     };
     let write_outputs = |sim: &Simulation, t: f64, pvd: &mut Vec<(f64, String)>| -> Result<(), OutputError> {
         let label = output::time_label(t);
         if sim.scene.output.surface {
-            let lines = surface::isolines(&sim.particles, &sim.kernel, &sim.walls, dx, sim.periodic.map(|p| (p.x_min, p.x_max)));
+            let lines = surface::isolines(
+                &sim.particles,
+                &sim.kernel,
+                &sim.walls,
+                dx,
+                sim.periodic.map(|p| (p.x_min, p.x_max)),
+            );
             output::write_surface(&out.join("surface").join(format!("{label}.csv")), &lines)?;
         }
         if sim.scene.output.vtu {
             let file = format!("{label}.vtu");
             let speed: Vec<f64> = sim.particles.vel.iter().map(|v| v.norm()).collect();
-            output::write_vtu(&out.join("fields").join(&file), &sim.particles, &[ExtraField { name: "speed", values: &speed }])?;
+            output::write_vtu(
+                &out.join("fields").join(&file),
+                &sim.particles,
+                &[ExtraField {
+                    name: "speed",
+                    values: &speed,
+                }],
+            )?;
             pvd.push((t, file));
             output::write_pvd(&out.join("fields").join("fields.pvd"), pvd)?;
         }
@@ -191,7 +216,13 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
     output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &front_rows)?;
     output::write_csv(
         &out.join("density_error.csv"),
-        &["t_s", "density_error", "density_error_all_fluid", "density_error_max", "kinetic_energy_j_per_m"],
+        &[
+            "t_s",
+            "density_error",
+            "density_error_all_fluid",
+            "density_error_max",
+            "kinetic_energy_j_per_m",
+        ],
         &derr_rows,
     )?;
     let wall_time = wall_start.elapsed().as_secs_f64();

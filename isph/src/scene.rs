@@ -13,10 +13,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     #[error("cannot read scene file {path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
+    Io { path: PathBuf, source: std::io::Error },
     #[error("scene file {path} is not a valid scene:\n{message}")]
     Parse { path: PathBuf, message: String },
     #[error("scene field `{field}` = {value} is not allowed: {allowed}")]
@@ -443,7 +440,11 @@ impl Scene {
         }
         finite_pos("fluid.density_kg_m3", self.fluid.density_kg_m3)?;
         if self.fluid.density_kg_m3 > 1e5 {
-            return Err(invalid("fluid.density_kg_m3", self.fluid.density_kg_m3, "at most 1e5 kg/m^3"));
+            return Err(invalid(
+                "fluid.density_kg_m3",
+                self.fluid.density_kg_m3,
+                "at most 1e5 kg/m^3",
+            ));
         }
         match self.fluid.rheology {
             Rheology::Inviscid => {}
@@ -463,16 +464,29 @@ impl Scene {
                     y_min_m,
                     y_max_m,
                 } => {
-                    for (name, v) in [("x_min_m", x_min_m), ("x_max_m", x_max_m), ("y_min_m", y_min_m), ("y_max_m", y_max_m)] {
+                    for (name, v) in [
+                        ("x_min_m", x_min_m),
+                        ("x_max_m", x_max_m),
+                        ("y_min_m", y_min_m),
+                        ("y_max_m", y_max_m),
+                    ] {
                         if !v.is_finite() {
                             return Err(invalid(&format!("{f}.{name}"), v, "a finite number"));
                         }
                     }
                     if x_max_m - x_min_m < n.dx_m {
-                        return Err(invalid(&format!("{f}.x_max_m"), x_max_m, &format!("at least x_min_m + dx_m = {}", x_min_m + n.dx_m)));
+                        return Err(invalid(
+                            &format!("{f}.x_max_m"),
+                            x_max_m,
+                            &format!("at least x_min_m + dx_m = {}", x_min_m + n.dx_m),
+                        ));
                     }
                     if y_max_m - y_min_m < n.dx_m {
-                        return Err(invalid(&format!("{f}.y_max_m"), y_max_m, &format!("at least y_min_m + dx_m = {}", y_min_m + n.dx_m)));
+                        return Err(invalid(
+                            &format!("{f}.y_max_m"),
+                            y_max_m,
+                            &format!("at least y_min_m + dx_m = {}", y_min_m + n.dx_m),
+                        ));
                     }
                 }
                 Region::Polygon { points_m } => check_points(&format!("{f}.points_m"), points_m, 3)?,
@@ -484,21 +498,37 @@ impl Scene {
             for (s, pair) in w.points_m.windows(2).enumerate() {
                 let len = ((pair[1][0] - pair[0][0]).powi(2) + (pair[1][1] - pair[0][1]).powi(2)).sqrt();
                 if len < 1e-12 {
-                    return Err(invalid(&format!("{f}.points_m[{}]", s + 1), format!("{:?}", pair[1]), "a point distinct from the previous one"));
+                    return Err(invalid(
+                        &format!("{f}.points_m[{}]", s + 1),
+                        format!("{:?}", pair[1]),
+                        "a point distinct from the previous one",
+                    ));
                 }
             }
             match (w.solid_side, w.thickness_m) {
                 (SolidSide::Both, None) => {
-                    return Err(invalid(&format!("{f}.thickness_m"), "missing", "a thickness > 0 m when solid_side = \"both\""))
+                    return Err(invalid(
+                        &format!("{f}.thickness_m"),
+                        "missing",
+                        "a thickness > 0 m when solid_side = \"both\"",
+                    ))
                 }
                 (SolidSide::Both, Some(t)) => {
                     finite_pos(&format!("{f}.thickness_m"), t)?;
                     if t < n.dx_m {
-                        return Err(invalid(&format!("{f}.thickness_m"), t, &format!("at least dx_m = {}", n.dx_m)));
+                        return Err(invalid(
+                            &format!("{f}.thickness_m"),
+                            t,
+                            &format!("at least dx_m = {}", n.dx_m),
+                        ));
                     }
                 }
                 (_, Some(t)) => {
-                    return Err(invalid(&format!("{f}.thickness_m"), t, "only with solid_side = \"both\" (one-sided walls are as thick as the kernel support)"))
+                    return Err(invalid(
+                        &format!("{f}.thickness_m"),
+                        t,
+                        "only with solid_side = \"both\" (one-sided walls are as thick as the kernel support)",
+                    ))
                 }
                 _ => {}
             }
@@ -508,7 +538,10 @@ impl Scene {
                 return Err(invalid(
                     "periodic.x_max_m",
                     p.x_max_m,
-                    &format!("finite and at least x_min_m + 3 kernel supports = {}", p.x_min_m + 6.0 * self.h()),
+                    &format!(
+                        "finite and at least x_min_m + 3 kernel supports = {}",
+                        p.x_min_m + 6.0 * self.h()
+                    ),
                 ));
             }
         }
@@ -519,7 +552,11 @@ impl Scene {
         let o = &self.output;
         for (k, &t) in o.times_s.iter().enumerate() {
             if !(t.is_finite() && t >= 0.0 && t <= n.t_end_s * (1.0 + 1e-12)) {
-                return Err(invalid(&format!("output.times_s[{k}]"), t, &format!("a time in [0, t_end_s = {}]", n.t_end_s)));
+                return Err(invalid(
+                    &format!("output.times_s[{k}]"),
+                    t,
+                    &format!("a time in [0, t_end_s = {}]", n.t_end_s),
+                ));
             }
             if k > 0 && t <= o.times_s[k - 1] {
                 return Err(invalid(&format!("output.times_s[{k}]"), t, "times in increasing order"));
@@ -536,11 +573,19 @@ impl Scene {
 
 fn check_points(field: &str, pts: &[[f64; 2]], min: usize) -> Result<(), SceneError> {
     if pts.len() < min {
-        return Err(invalid(field, format!("{} points", pts.len()), &format!("at least {min} points")));
+        return Err(invalid(
+            field,
+            format!("{} points", pts.len()),
+            &format!("at least {min} points"),
+        ));
     }
     for (k, p) in pts.iter().enumerate() {
         if !(p[0].is_finite() && p[1].is_finite()) {
-            return Err(invalid(&format!("{field}[{k}]"), format!("{p:?}"), "finite coordinates"));
+            return Err(invalid(
+                &format!("{field}[{k}]"),
+                format!("{p:?}"),
+                "finite coordinates",
+            ));
         }
     }
     Ok(())
@@ -587,7 +632,10 @@ times_s = [0.05]
         let e = err(&MINIMAL.replace("t_end_s = 0.1\n", ""));
         assert!(e.contains("missing field `t_end_s`"), "{e}");
         let e = err(&MINIMAL.replace("dx_m = 0.01", "dx_m = -0.01"));
-        assert!(e.contains("numerics.dx_m") && e.contains("-0.01") && e.contains("> 0"), "{e}");
+        assert!(
+            e.contains("numerics.dx_m") && e.contains("-0.01") && e.contains("> 0"),
+            "{e}"
+        );
         let e = err(&MINIMAL.replace("times_s = [0.05]", "times_s = [0.5]"));
         assert!(e.contains("output.times_s[0]") && e.contains("t_end_s"), "{e}");
         let e = err(&MINIMAL.replace("\"inviscid\"", "\"plasma\""));

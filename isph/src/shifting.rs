@@ -15,7 +15,15 @@ use crate::particles::Particles;
 use rayon::prelude::*;
 
 /// Shift of every fluid particle [m].
-pub fn shifts(p: &Particles, nb: &Neighbours, kernel: &Kernel, dx: f64, dt: f64, coefficient: f64, max_shift: f64) -> Vec<Vec2> {
+pub fn shifts(
+    p: &Particles,
+    nb: &Neighbours,
+    kernel: &Kernel,
+    dx: f64,
+    dt: f64,
+    coefficient: f64,
+    max_shift: f64,
+) -> Vec<Vec2> {
     let m = p.mass;
     let w_dx = kernel.w(dx);
     (0..p.n_fluid)

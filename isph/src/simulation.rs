@@ -62,7 +62,13 @@ pub struct StageTimes {
 
 impl StageTimes {
     pub fn total(&self) -> f64 {
-        self.neighbours_s + self.viscosity_s + self.density_and_surface_s + self.poisson_assembly_s + self.poisson_solve_s + self.update_s + self.shifting_s
+        self.neighbours_s
+            + self.viscosity_s
+            + self.density_and_surface_s
+            + self.poisson_assembly_s
+            + self.poisson_solve_s
+            + self.update_s
+            + self.shifting_s
     }
 }
 
@@ -108,11 +114,16 @@ impl Simulation {
         let walls = Walls::from_scene(&scene);
         let particles = Particles::from_scene(&scene, &walls);
         if particles.n_fluid == 0 {
-            return Err(SimError::NoFluid { scene: scene.name.clone() });
+            return Err(SimError::NoFluid {
+                scene: scene.name.clone(),
+            });
         }
         let kernel = Kernel::new(scene.numerics.kernel, scene.h());
         let rho_lattice = lattice_density(&kernel, scene.numerics.dx_m, particles.mass);
-        let periodic = scene.periodic.as_ref().map(|p| PeriodicX { x_min: p.x_min_m, x_max: p.x_max_m });
+        let periodic = scene.periodic.as_ref().map(|p| PeriodicX {
+            x_min: p.x_min_m,
+            x_max: p.x_max_m,
+        });
         let (wall_free_slip, wall_normal) = (particles.n_fluid..particles.len())
             .map(|w| {
                 let (shape, normal) = walls.owner_and_normal(particles.pos[w]);
@@ -129,7 +140,13 @@ impl Simulation {
         let surface = match scene.numerics.free_surface.pressure_condition {
             SurfacePressure::Dirichlet => pressure::poisson::Surface::Dirichlet,
             SurfacePressure::GhostAir => pressure::poisson::Surface::GhostAir {
-                full: pressure::poisson::full_lattice_coefficient(&kernel, scene.numerics.dx_m, particles.mass, particles.rho0, scene.numerics.pressure.eta_over_h * kernel.h),
+                full: pressure::poisson::full_lattice_coefficient(
+                    &kernel,
+                    scene.numerics.dx_m,
+                    particles.mass,
+                    particles.rho0,
+                    scene.numerics.pressure.eta_over_h * kernel.h,
+                ),
             },
         };
         let mut sim = Self {
@@ -213,9 +230,12 @@ impl Simulation {
             .map(|i| p.vel[i] + (g + a_visc.as_ref().map_or(Vec2::zeros(), |a| a[i])) * dt)
             .collect();
         let mut rstar = p.pos.clone();
-        rstar[..nf].par_iter_mut().zip(p.vel[..nf].par_iter()).for_each(|(r, v)| {
-            *r += v * dt;
-        });
+        rstar[..nf]
+            .par_iter_mut()
+            .zip(p.vel[..nf].par_iter())
+            .for_each(|(r, v)| {
+                *r += v * dt;
+            });
         if let Some(per) = self.periodic {
             rstar[..nf].iter_mut().for_each(|r| r.x = per.wrap(r.x));
         }
@@ -234,7 +254,16 @@ impl Simulation {
         // 4. Poisson equation (15)
         let settings = &self.scene.numerics.pressure;
         let eta = settings.eta_over_h * self.kernel.h;
-        let (proj, _) = pressure::solve_pressure(&mut self.particles, &nb, &vstar, &self.wall_normal, dt, g, eta, settings, self.surface, &mut self.wall_dry);
+        let inputs = pressure::PoissonInputs {
+            vstar: &vstar,
+            wall_normal: &self.wall_normal,
+            dt,
+            g,
+            eta,
+            settings,
+            surface: self.surface,
+        };
+        let (proj, _) = pressure::solve_pressure(&mut self.particles, &nb, &inputs, &mut self.wall_dry);
         self.times.poisson_assembly_s += proj.assembly_s;
         self.times.poisson_solve_s += proj.solve_s;
 
@@ -245,7 +274,10 @@ impl Simulation {
         drop(rstar);
         let p = &self.particles;
         let vnew: Vec<Vec2> = (0..nf).into_par_iter().map(|i| vstar[i] + a_p[i] * dt).collect();
-        let mut rnew: Vec<Vec2> = (0..nf).into_par_iter().map(|i| p.pos[i] + (p.vel[i] + vnew[i]) * (0.5 * dt)).collect();
+        let mut rnew: Vec<Vec2> = (0..nf)
+            .into_par_iter()
+            .map(|i| p.pos[i] + (p.vel[i] + vnew[i]) * (0.5 * dt))
+            .collect();
         let mut vnew = vnew;
 
         // 6. walls and periodicity
@@ -253,7 +285,9 @@ impl Simulation {
         self.times.update_s += t.elapsed().as_secs_f64();
         self.check_state(&rnew, &vnew)?;
 
-        let a_max = (0..nf).map(|i| (vnew[i] - self.particles.vel[i]).norm() / dt).fold(0.0, f64::max);
+        let a_max = (0..nf)
+            .map(|i| (vnew[i] - self.particles.vel[i]).norm() / dt)
+            .fold(0.0, f64::max);
         self.particles.pos[..nf].copy_from_slice(&rnew);
         self.particles.vel[..nf].copy_from_slice(&vnew);
 
@@ -263,7 +297,15 @@ impl Simulation {
             self.times.neighbours_s += t.elapsed().as_secs_f64();
             let t = Instant::now();
             let dx = self.scene.numerics.dx_m;
-            let ds = shifting::shifts(&self.particles, &nb1, &self.kernel, dx, dt, sh.coefficient, sh.max_shift_over_dx * dx);
+            let ds = shifting::shifts(
+                &self.particles,
+                &nb1,
+                &self.kernel,
+                dx,
+                dt,
+                sh.coefficient,
+                sh.max_shift_over_dx * dx,
+            );
             let mut r: Vec<Vec2> = (0..nf).map(|i| self.particles.pos[i] + ds[i]).collect();
             let mut v = self.particles.vel[..nf].to_vec();
             self.enforce_boundaries(&mut r, &mut v);
@@ -317,15 +359,27 @@ impl Simulation {
                 None
             };
             if let Some(quantity) = quantity {
-                return Err(SimError::NonFinite { step, time_s: self.time, particle: i, quantity });
+                return Err(SimError::NonFinite {
+                    step,
+                    time_s: self.time,
+                    particle: i,
+                    quantity,
+                });
             }
         }
         if !self.walls.shapes.is_empty() {
             let pad = 2.0 * self.kernel.support();
             for (i, q) in r.iter().enumerate() {
-                let outside_x = self.periodic.is_none() && (q.x < self.domain_lo.x - pad || q.x > self.domain_hi.x + pad);
+                let outside_x =
+                    self.periodic.is_none() && (q.x < self.domain_lo.x - pad || q.x > self.domain_hi.x + pad);
                 if outside_x || q.y < self.domain_lo.y - pad {
-                    return Err(SimError::Escaped { step, time_s: self.time, particle: i, x: q.x, y: q.y });
+                    return Err(SimError::Escaped {
+                        step,
+                        time_s: self.time,
+                        particle: i,
+                        x: q.x,
+                        y: q.y,
+                    });
                 }
             }
         }

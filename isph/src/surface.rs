@@ -16,7 +16,13 @@ use crate::particles::Particles;
 use std::collections::HashMap;
 
 /// Polylines of the 0.5 isoline, each a list of points [m].
-pub fn isolines(p: &Particles, kernel: &Kernel, walls: &Walls, dx: f64, periodic_x: Option<(f64, f64)>) -> Vec<Vec<Vec2>> {
+pub fn isolines(
+    p: &Particles,
+    kernel: &Kernel,
+    walls: &Walls,
+    dx: f64,
+    periodic_x: Option<(f64, f64)>,
+) -> Vec<Vec<Vec2>> {
     if p.n_fluid == 0 {
         return Vec::new();
     }
@@ -77,12 +83,23 @@ pub fn isolines(p: &Particles, kernel: &Kernel, walls: &Walls, dx: f64, periodic
 }
 
 /// Marching squares on a node grid; returns chained polylines.
-fn contour(c: &[f64], masked: &[bool], nx: usize, ny: usize, level: f64, node: impl Fn(usize, usize) -> Vec2) -> Vec<Vec<Vec2>> {
+fn contour(
+    c: &[f64],
+    masked: &[bool],
+    nx: usize,
+    ny: usize,
+    level: f64,
+    node: impl Fn(usize, usize) -> Vec2,
+) -> Vec<Vec<Vec2>> {
     // edge ids: horizontal edge from node (i,j) to (i+1,j) is 2k, vertical from (i,j) to (i,j+1) is 2k+1
     let edge_point = |id: usize| -> Vec2 {
         let k = id / 2;
         let (i, j) = (k % nx, k / nx);
-        let (a, b) = if id % 2 == 0 { ((i, j), (i + 1, j)) } else { ((i, j), (i, j + 1)) };
+        let (a, b) = if id.is_multiple_of(2) {
+            ((i, j), (i + 1, j))
+        } else {
+            ((i, j), (i, j + 1))
+        };
         let (ca, cb) = (c[a.1 * nx + a.0], c[b.1 * nx + b.0]);
         let t = ((level - ca) / (cb - ca)).clamp(0.0, 1.0);
         node(a.0, a.1) * (1.0 - t) + node(b.0, b.1) * t
@@ -95,7 +112,10 @@ fn contour(c: &[f64], masked: &[bool], nx: usize, ny: usize, level: f64, node: i
             if masked[k00] || masked[k10] || masked[k01] || masked[k11] {
                 continue;
             }
-            let idx = (c[k00] > level) as u8 | ((c[k10] > level) as u8) << 1 | ((c[k11] > level) as u8) << 2 | ((c[k01] > level) as u8) << 3;
+            let idx = (c[k00] > level) as u8
+                | ((c[k10] > level) as u8) << 1
+                | ((c[k11] > level) as u8) << 2
+                | ((c[k01] > level) as u8) << 3;
             let bottom = 2 * k00;
             let top = 2 * k01;
             let left = 2 * k00 + 1;
@@ -147,7 +167,11 @@ fn contour(c: &[f64], masked: &[bool], nx: usize, ny: usize, level: f64, node: i
         let mut chain = std::collections::VecDeque::from([segments[start].0, segments[start].1]);
         for forward in [true, false] {
             loop {
-                let end = if forward { *chain.back().unwrap() } else { *chain.front().unwrap() };
+                let end = if forward {
+                    *chain.back().unwrap()
+                } else {
+                    *chain.front().unwrap()
+                };
                 let next = at[&end].iter().copied().find(|&k| !used[k]);
                 let Some(k) = next else { break };
                 used[k] = true;

@@ -30,10 +30,13 @@ pub struct ProjectionReport {
 pub fn kernel_density(p: &mut Particles, nb: &Neighbours, w0: f64, rho_lattice: f64) {
     let scale = p.rho0 / rho_lattice;
     let m = p.mass;
-    p.kernel_density[..p.n_fluid].par_iter_mut().enumerate().for_each(|(i, d)| {
-        let s: f64 = w0 + nb.w[nb.range(i)].iter().sum::<f64>();
-        *d = m * s * scale;
-    });
+    p.kernel_density[..p.n_fluid]
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(i, d)| {
+            let s: f64 = w0 + nb.w[nb.range(i)].iter().sum::<f64>();
+            *d = m * s * scale;
+        });
 }
 
 /// Marks fluid particles whose density ratio rho_i / rho_0 is below the threshold (Shao & Lo
@@ -49,7 +52,10 @@ pub fn detect_free_surface(p: &mut Particles, nb: &Neighbours, fs: &FreeSurfaceS
         if let Some(dmin) = fs.position_divergence_min {
             if !surface {
                 // div r = -sum_j V_j r_ij . grad_i W_ij
-                let divr: f64 = nb.range(i).map(|q| -m / dens[nb.j[q] as usize] * nb.f[q] * nb.rij[q].norm_squared()).sum();
+                let divr: f64 = nb
+                    .range(i)
+                    .map(|q| -m / dens[nb.j[q] as usize] * nb.f[q] * nb.rij[q].norm_squared())
+                    .sum();
                 surface = divr < dmin;
             }
         }
@@ -76,7 +82,14 @@ fn pin_if_closed(p: &Particles) -> Option<usize> {
 /// grad_i W_ij. Wall particles carry `v_wall`, the Shepard mean of the fluid's V*, so a wall adds
 /// no spurious jump: the no-penetration condition enters through the wall pressure instead
 /// (`poisson::WallPressure`).
-pub fn divergence_source(p: &Particles, nb: &Neighbours, vstar: &[Vec2], v_wall: &[Vec2], dt: f64, alpha: f64) -> Vec<f64> {
+pub fn divergence_source(
+    p: &Particles,
+    nb: &Neighbours,
+    vstar: &[Vec2],
+    v_wall: &[Vec2],
+    dt: f64,
+    alpha: f64,
+) -> Vec<f64> {
     let m = p.mass;
     let nf = p.n_fluid;
     (0..nf)
@@ -90,27 +103,50 @@ pub fn divergence_source(p: &Particles, nb: &Neighbours, vstar: &[Vec2], v_wall:
                 s += (vj - vi).dot(&nb.rij[q]) * nb.f[q];
             }
             // Asai et al. (2012) relaxation of density invariance; 0 for the paper's scheme
-            let relax = if p.free_surface[i] { 0.0 } else { alpha * (p.rho0 - p.density[i]) / (p.rho0 * dt * dt) };
+            let relax = if p.free_surface[i] {
+                0.0
+            } else {
+                alpha * (p.rho0 - p.density[i]) / (p.rho0 * dt * dt)
+            };
             m * s / (p.density[i] * dt) + relax
         })
         .collect()
 }
 
+/// What the Poisson solve needs besides the particles.
+pub struct PoissonInputs<'a> {
+    /// Predicted velocities V* of the fluid particles [m/s].
+    pub vstar: &'a [Vec2],
+    /// Unit normal of wall particle n_fluid + k, pointing into the fluid.
+    pub wall_normal: &'a [Vec2],
+    /// Time step [s].
+    pub dt: f64,
+    /// Gravity [m/s^2].
+    pub g: Vec2,
+    /// eta of Eq. (21) [m].
+    pub eta: f64,
+    pub settings: &'a PressureSettings,
+    pub surface: poisson::Surface,
+}
+
 /// Solves Eq. (15) for the pressure at t + dt, warm-started from the pressure in `p`, and fills
-/// the wall pressures. `p.density` and `p.free_surface` must be those at r*; `wall_normal[k]`
-/// is the unit normal of wall particle n_fluid + k, pointing into the fluid.
+/// the wall pressures. `p.density` and `p.free_surface` must be those at r*. `wall_dry` marks
+/// the wall particles held at P = 0 and is updated for the next step.
 pub fn solve_pressure(
     p: &mut Particles,
     nb: &Neighbours,
-    vstar: &[Vec2],
-    wall_normal: &[Vec2],
-    dt: f64,
-    g: Vec2,
-    eta: f64,
-    settings: &PressureSettings,
-    surface: poisson::Surface,
+    input: &PoissonInputs,
     wall_dry: &mut [bool],
 ) -> (ProjectionReport, WallPressure) {
+    let PoissonInputs {
+        vstar,
+        wall_normal,
+        dt,
+        g,
+        eta,
+        settings,
+        surface,
+    } = *input;
     let t0 = std::time::Instant::now();
     let accel: Vec<Vec2> = vstar.par_iter().map(|v| v / dt).collect();
     let wall = WallPressure::new(p, nb, &accel, wall_normal, g, wall_dry);
@@ -130,9 +166,23 @@ pub fn solve_pressure(
     // ILU(0) of a symmetric M-matrix is symmetric (it is IC(0)), so CG may use either
     let use_cg = settings.solver == PressureSolverKind::Auto && sys.symmetric;
     let rep = if use_cg {
-        krylov::cg(&sys.matrix, &sys.rhs, &mut x, &pre, settings.tolerance, settings.max_iterations)
+        krylov::cg(
+            &sys.matrix,
+            &sys.rhs,
+            &mut x,
+            &pre,
+            settings.tolerance,
+            settings.max_iterations,
+        )
     } else {
-        krylov::bicgstab(&sys.matrix, &sys.rhs, &mut x, &pre, settings.tolerance, settings.max_iterations)
+        krylov::bicgstab(
+            &sys.matrix,
+            &sys.rhs,
+            &mut x,
+            &pre,
+            settings.tolerance,
+            settings.max_iterations,
+        )
     };
     let solve_s = t1.elapsed().as_secs_f64();
     let nf = p.n_fluid;

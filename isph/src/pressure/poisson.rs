@@ -19,6 +19,9 @@ use sprs::CsMat;
 
 const CHUNK: usize = 256;
 
+/// One chunk's rows: entry counts, columns, values, right-hand sides, symmetric so far.
+type ChunkRows = (Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>, bool);
+
 /// The missing part of a free-surface particle's support is filled with ghost air at P = 0 with
 /// twice the lattice coefficient: in the 1-D limit that puts P = 0 half a spacing beyond the
 /// outermost particles, where the surface of the fluid they represent lies (a column of N
@@ -95,17 +98,20 @@ impl WallPressure {
     pub fn apply(&self, p: &mut Particles, nb: &Neighbours, dry: &mut [bool]) {
         let nf = p.n_fluid;
         let (fluid, wall) = p.pressure.split_at_mut(nf);
-        wall.par_iter_mut().zip(dry.par_iter_mut()).enumerate().for_each(|(k, (pw, d))| {
-            let w = nf + k;
-            let mut s = 0.0;
-            for q in nb.range(w) {
-                s += nb.w[q] * fluid[nb.j[q] as usize];
-            }
-            let raw = s * self.inv_wsum[k] + self.kappa[k];
-            // a wall particle with no fluid neighbour is dry as well
-            *d = raw < 0.0 || self.inv_wsum[k] == 0.0 && nb.range(w).is_empty();
-            *pw = raw.max(0.0);
-        });
+        wall.par_iter_mut()
+            .zip(dry.par_iter_mut())
+            .enumerate()
+            .for_each(|(k, (pw, d))| {
+                let w = nf + k;
+                let mut s = 0.0;
+                for q in nb.range(w) {
+                    s += nb.w[q] * fluid[nb.j[q] as usize];
+                }
+                let raw = s * self.inv_wsum[k] + self.kappa[k];
+                // a wall particle with no fluid neighbour is dry as well
+                *d = raw < 0.0 || self.inv_wsum[k] == 0.0 && nb.range(w).is_empty();
+                *pw = raw.max(0.0);
+            });
     }
 }
 
@@ -124,9 +130,9 @@ pub struct PoissonSystem {
 pub fn number_unknowns(p: &Particles, surface_dirichlet: bool, pinned: Option<usize>) -> (Vec<u32>, Vec<u32>) {
     let mut row_of = vec![u32::MAX; p.n_fluid];
     let mut particle = Vec::new();
-    for i in 0..p.n_fluid {
+    for (i, row) in row_of.iter_mut().enumerate() {
         if !(surface_dirichlet && p.free_surface[i]) && Some(i) != pinned {
-            row_of[i] = particle.len() as u32;
+            *row = particle.len() as u32;
             particle.push(i as u32);
         }
     }
@@ -161,13 +167,21 @@ pub fn full_lattice_coefficient(kernel: &crate::kernel::Kernel, dx: f64, mass: f
 
 /// Assembles Eq. (15) with the Laplacian (21) and the source `source[i]` = div V*_i / dt.
 /// `pinned` is a particle held at P = 0 when the fluid has no free surface.
-pub fn assemble(p: &Particles, nb: &Neighbours, wall: &WallPressure, source: &[f64], eta: f64, surface: Surface, pinned: Option<usize>) -> PoissonSystem {
+pub fn assemble(
+    p: &Particles,
+    nb: &Neighbours,
+    wall: &WallPressure,
+    source: &[f64],
+    eta: f64,
+    surface: Surface,
+    pinned: Option<usize>,
+) -> PoissonSystem {
     let (row_of, particle) = number_unknowns(p, matches!(surface, Surface::Dirichlet), pinned);
     let n = particle.len();
     let nf = p.n_fluid;
     let eta2 = eta * eta;
     let m = p.mass;
-    let chunks: Vec<(Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>, bool)> = (0..n.div_ceil(CHUNK))
+    let chunks: Vec<ChunkRows> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
             let rows = c * CHUNK..((c + 1) * CHUNK).min(n);
@@ -256,4 +270,3 @@ pub fn assemble(p: &Particles, nb: &Neighbours, wall: &WallPressure, source: &[f
         symmetric,
     }
 }
-

@@ -1,0 +1,34 @@
+//! The main job runs end to end and writes every file its report refers to.
+
+use e2e::scratch;
+
+#[test]
+fn quick_reproduce_writes_report_figures_and_tables() {
+    let out = scratch("reproduce");
+    let r = compare::reproduce::reproduce(&compare::reproduce::Options {
+        out: out.clone(),
+        data: None,
+        quick: true,
+        quiet: true,
+    })
+    .unwrap();
+    let report = std::fs::read_to_string(&r.report).unwrap();
+    assert!(report.contains("Koshizuka"), "report names the cases");
+    for f in &r.figures {
+        let len = std::fs::metadata(f).map(|m| m.len()).unwrap_or(0);
+        assert!(len > 1000, "{} is missing or empty", f.display());
+        let name = f.file_name().unwrap().to_string_lossy().to_string();
+        if name.ends_with(".png") {
+            assert!(report.contains(&name), "report shows {name}");
+        }
+    }
+    // two front figures, each as PNG and SVG
+    assert_eq!(r.figures.len(), 4);
+    let csv = std::fs::read_to_string(out.join("front_errors.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + r.front_errors.len());
+    // no half-written file is left behind
+    for entry in std::fs::read_dir(out.join("figures")).unwrap() {
+        let n = entry.unwrap().file_name().to_string_lossy().to_string();
+        assert!(!n.contains("partial"), "{n}");
+    }
+}
