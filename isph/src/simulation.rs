@@ -38,6 +38,13 @@ pub enum SimError {
         particle: usize,
         quantity: &'static str,
     },
+    #[error("time step collapsed at step {step}, t = {time_s:.6} s: dt = {dt_s:.3e} s (limited by {limiter}) is below 1e-6 of the largest step; the flow is blowing up")]
+    StepCollapsed {
+        step: u64,
+        time_s: f64,
+        dt_s: f64,
+        limiter: &'static str,
+    },
     #[error("particle {particle} escaped the walls at step {step}, t = {time_s:.6} s, position ({x:.4}, {y:.4}) m")]
     Escaped {
         step: u64,
@@ -203,6 +210,20 @@ impl Simulation {
     /// Advances the state by one step ending no later than `next_event`.
     pub fn step(&mut self, next_event: f64) -> Result<StepReport, SimError> {
         let (dt, limiter) = self.next_dt(next_event);
+        let dt_ref = match self.scene.numerics.time_step {
+            crate::scene::TimeStep::Fixed { dt_s } => dt_s,
+            crate::scene::TimeStep::Adaptive { dt_max_s, .. } => dt_max_s,
+        };
+        // an adaptive step that shrinks a million-fold is a blow-up, not a flow (landing on an
+        // output time may shorten a step arbitrarily, so that one is exempt)
+        if dt < 1e-6 * dt_ref && limiter != Limiter::Output {
+            return Err(SimError::StepCollapsed {
+                step: self.steps + 1,
+                time_s: self.time,
+                dt_s: dt,
+                limiter: limiter.name(),
+            });
+        }
         let nf = self.particles.n_fluid;
         let g = self.gravity;
 
