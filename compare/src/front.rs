@@ -63,7 +63,7 @@ mod tests {
     fn interpolation_and_errors_on_a_known_line() {
         // Z = 1 + T against a reference shifted up by 10 %
         let sim: Vec<(f64, f64)> = (0..=10).map(|k| (k as f64 * 0.3, 1.0 + k as f64 * 0.3)).collect();
-        assert_eq!(interpolate(&sim, 0.45), Some(1.45));
+        assert!((interpolate(&sim, 0.45).unwrap() - 1.45).abs() < 1e-12);
         assert_eq!(interpolate(&sim, 4.0), None);
         let reference = vec![(0.5, 1.65), (1.0, 2.2), (5.0, 6.6)];
         let e = compare_points("ref", &sim, &reference, (0.0, 3.0));

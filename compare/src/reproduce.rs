@@ -28,6 +28,8 @@ pub struct HydrostaticCheck {
     pub bottom_pressure_pa: f64,
     pub rho_g_h_pa: f64,
     pub bottom_pressure_error: f64,
+    /// (-dP/dy - rho g) / (rho g) of the fit.
+    pub gradient_error: f64,
     /// RMS deviation of P from the linear fit, relative to rho g H.
     pub profile_nonlinearity: f64,
     pub max_speed_m_s: f64,
@@ -76,6 +78,7 @@ pub fn hydrostatic_check(sim: &isph::Simulation, depth_m: f64) -> HydrostaticChe
         bottom_pressure_pa: b,
         rho_g_h_pa: rho_g_h,
         bottom_pressure_error: (b - rho_g_h) / rho_g_h,
+        gradient_error: (-a - p.rho0 * g) / (p.rho0 * g),
         profile_nonlinearity: resid / rho_g_h,
         max_speed_m_s: isph::diagnostics::max_speed(p),
         sqrt_gh_m_s: (g * depth_m).sqrt(),
@@ -142,6 +145,12 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     )
     .unwrap();
     writeln!(md, "| its error | {:+.2} % | |", 100.0 * hydro.bottom_pressure_error).unwrap();
+    writeln!(
+        md,
+        "| error of the fitted gradient -dP/dy against rho g | {:+.2} % | |",
+        100.0 * hydro.gradient_error
+    )
+    .unwrap();
     writeln!(
         md,
         "| RMS deviation from the linear profile / rho g H | {:.2} % | |",

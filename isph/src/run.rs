@@ -62,6 +62,7 @@ pub struct Summary {
     pub mass_initial_kg_per_m: f64,
     pub mass_final_kg_per_m: f64,
     pub mass_drift: f64,
+    /// Fluid particles outside the walls' extent when the run stopped (0 for a completed run).
     pub particles_lost: usize,
     pub wall_corrections: u64,
     pub particle_steps_per_s: f64,
@@ -255,7 +256,11 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
         mass_initial_kg_per_m: mass0,
         mass_final_kg_per_m: sim.particles.fluid_mass(),
         mass_drift: (sim.particles.fluid_mass() - mass0) / mass0,
-        particles_lost: 0,
+        // a run stops at the first escape, so only a failed run can have lost particles
+        particles_lost: match &error {
+            Some(SimError::Escaped { count, .. }) => *count,
+            _ => 0,
+        },
         wall_corrections: wall_corr,
         particle_steps_per_s: sim.steps as f64 * sim.particles.n_fluid as f64 / sim.times.total().max(1e-12),
         stage_seconds: sim.times,

@@ -45,13 +45,15 @@ pub enum SimError {
         dt_s: f64,
         limiter: &'static str,
     },
-    #[error("particle {particle} escaped the walls at step {step}, t = {time_s:.6} s, position ({x:.4}, {y:.4}) m")]
+    #[error("particle {particle} escaped the walls at step {step}, t = {time_s:.6} s, position ({x:.4}, {y:.4}) m ({count} particles outside)")]
     Escaped {
         step: u64,
         time_s: f64,
         particle: usize,
         x: f64,
         y: f64,
+        /// How many fluid particles were outside.
+        count: usize,
     },
 }
 
@@ -390,18 +392,21 @@ impl Simulation {
         }
         if !self.walls.shapes.is_empty() {
             let pad = 2.0 * self.kernel.support();
-            for (i, q) in r.iter().enumerate() {
+            let outside = |q: &Vec2| {
                 let outside_x =
                     self.periodic.is_none() && (q.x < self.domain_lo.x - pad || q.x > self.domain_hi.x + pad);
-                if outside_x || q.y < self.domain_lo.y - pad {
-                    return Err(SimError::Escaped {
-                        step,
-                        time_s: self.time,
-                        particle: i,
-                        x: q.x,
-                        y: q.y,
-                    });
-                }
+                outside_x || q.y < self.domain_lo.y - pad
+            };
+            if let Some(i) = r.iter().position(outside) {
+                let count = r.iter().filter(|q| outside(q)).count();
+                return Err(SimError::Escaped {
+                    step,
+                    time_s: self.time,
+                    particle: i,
+                    x: r[i].x,
+                    y: r[i].y,
+                    count,
+                });
             }
         }
         Ok(())
