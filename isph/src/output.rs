@@ -3,6 +3,7 @@
 //!
 //! - `summary.json`: what ran and how it went;
 //! - `front.csv` (`t_s,x_front_m`) and `density_error.csv`;
+//! - `steps.csv`: every step's dt, its limiter, Poisson iterations and residual;
 //! - `surface/t_<t>.csv` (`x_m,y_m,polyline`): the colour-function 0.5 isoline;
 //! - `fields/t_<t>.vtu` and `fields/fields.pvd`: particle fields for ParaView (or meshio).
 

@@ -108,6 +108,7 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
 
     let mut front_rows: Vec<Vec<f64>> = Vec::new();
     let mut derr_rows: Vec<Vec<f64>> = Vec::new();
+    let mut step_rows: Vec<Vec<f64>> = Vec::new();
     let mut pvd: Vec<(f64, String)> = Vec::new();
     let mut limiters: BTreeMap<String, u64> = BTreeMap::new();
     let (mut it_sum, mut it_max, mut not_conv) = (0usize, 0usize, 0u64);
@@ -183,6 +184,15 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
             }
         };
         *limiters.entry(rep.limiter.name().to_string()).or_default() += 1;
+        step_rows.push(vec![
+            sim.time,
+            rep.dt,
+            rep.limiter as u8 as f64,
+            rep.projection.solve.iterations as f64,
+            rep.projection.solve.relative_residual,
+            rep.projection.free_surface as f64,
+            rep.wall_corrections as f64,
+        ]);
         it_sum += rep.projection.solve.iterations;
         it_max = it_max.max(rep.projection.solve.iterations);
         not_conv += (!rep.projection.solve.converged) as u64;
@@ -215,6 +225,19 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
         record(&sim, &mut front_rows, &mut derr_rows);
     }
     output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &front_rows)?;
+    output::write_csv(
+        &out.join("steps.csv"),
+        &[
+            "t_s",
+            "dt_s",
+            "limiter",
+            "poisson_iterations",
+            "poisson_relative_residual",
+            "free_surface_particles",
+            "wall_corrections",
+        ],
+        &step_rows,
+    )?;
     output::write_csv(
         &out.join("density_error.csv"),
         &[

@@ -9,7 +9,7 @@
 use crate::scene::TimeStep;
 use serde::Serialize;
 
-/// Which limit set the step.
+/// Which limit set the step (the number in `steps.csv` is the order below, from 0).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash, PartialOrd, Ord)]
 #[serde(rename_all = "snake_case")]
 pub enum Limiter {

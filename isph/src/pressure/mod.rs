@@ -17,6 +17,7 @@ use rayon::prelude::*;
 pub struct ProjectionReport {
     pub solve: SolveReport,
     pub unknowns: usize,
+    /// Fluid particles flagged as free surface.
     pub free_surface: usize,
     /// True when CG was used (symmetric matrix), false for BiCGSTAB.
     pub used_cg: bool,
@@ -196,7 +197,7 @@ pub fn solve_pressure(
     let report = ProjectionReport {
         solve: rep,
         unknowns: sys.particle.len(),
-        free_surface: nf - sys.particle.len(),
+        free_surface: p.free_surface[..nf].iter().filter(|&&f| f).count(),
         used_cg: use_cg,
         assembly_s,
         solve_s,
