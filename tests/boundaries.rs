@@ -130,3 +130,29 @@ fn shifting_keeps_the_dam_break_front_and_the_mass() {
     let z = compare::front::interpolate(&front, 1.54 / (2.0f64 * 9.81).sqrt()).unwrap();
     assert!((z / 2.08 - 1.0).abs() < 0.05, "Z = {z}");
 }
+
+#[test]
+fn position_divergence_surface_and_fixed_step_run_the_dam_break() {
+    // the optional div r criterion (Lee et al. 2008) and a fixed step: the Martin & Moyce front
+    // must stay within the 20 % band of the experiment at T = 1.219 (default scheme: +13 %)
+    let mut s = Scene::from_file(&e2e::data().join("scenes").join("dambreak_water_mm.toml")).unwrap();
+    s.numerics.dx_m = 0.05715 / 15.0;
+    s.numerics.t_end_s = 0.07;
+    s.numerics.time_step = isph::scene::TimeStep::Fixed { dt_s: 5e-4 };
+    s.numerics.free_surface.position_divergence_min = Some(1.5);
+    s.output.times_s = vec![];
+    s.validate().unwrap();
+    let out = scratch("divr");
+    let (sum, sim) = run_with(s, &out, true).unwrap();
+    assert_sane(&sum, &sim, 0.0, 1.0, 0.0);
+    assert_eq!(sum.steps, 140, "fixed dt = 0.5 ms to 0.07 s");
+    assert_eq!(
+        sum.dt_limiters.get("fixed").copied().unwrap_or(0) + sum.dt_limiters.get("output").copied().unwrap_or(0),
+        140
+    );
+    let a: f64 = 0.05715;
+    let front = compare::front::read_front(&out).unwrap();
+    let x = compare::front::interpolate(&front, 1.219 / (2.0 * 9.81 / a).sqrt()).unwrap();
+    let err = x / a / 1.474 - 1.0;
+    assert!(err.abs() < 0.2, "front error {err}");
+}
