@@ -164,30 +164,40 @@ fn axpy_into(out: &mut [f64], a: &[f64], s: f64, b: &[f64]) {
     fill(out, |k, _| a[k] + s * b[k]);
 }
 
+/// The initial residual r = b - A x, ||b|| and ||r|| / ||b||, or the finished report when b = 0
+/// or the warm start already meets the tolerance.
+fn start(a: &CsMat<f64>, b: &[f64], x: &mut [f64], tol: f64) -> Result<(Vec<f64>, f64, f64), SolveReport> {
+    let bn = norm(b);
+    if bn == 0.0 {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        return Err(SolveReport {
+            iterations: 0,
+            relative_residual: 0.0,
+            converged: true,
+        });
+    }
+    let mut r = vec![0.0; b.len()];
+    spmv(a, x, &mut r);
+    fill(&mut r, |k, v| b[k] - v);
+    let rel = norm(&r) / bn;
+    if rel <= tol {
+        return Err(SolveReport {
+            iterations: 0,
+            relative_residual: rel,
+            converged: true,
+        });
+    }
+    Ok((r, bn, rel))
+}
+
 /// Preconditioned conjugate gradients for symmetric positive-definite A. `x` holds the initial
 /// guess (warm start) and receives the solution.
 pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64, max_iter: usize) -> SolveReport {
     let n = b.len();
-    let bn = norm(b);
-    if bn == 0.0 {
-        x.iter_mut().for_each(|v| *v = 0.0);
-        return SolveReport {
-            iterations: 0,
-            relative_residual: 0.0,
-            converged: true,
-        };
-    }
-    let mut r = vec![0.0; n];
-    spmv(a, x, &mut r);
-    fill(&mut r, |k, v| b[k] - v);
-    let mut rel = norm(&r) / bn;
-    if rel <= tol {
-        return SolveReport {
-            iterations: 0,
-            relative_residual: rel,
-            converged: true,
-        };
-    }
+    let (mut r, bn, mut rel) = match start(a, b, x, tol) {
+        Ok(v) => v,
+        Err(done) => return done,
+    };
     let mut z = vec![0.0; n];
     m.apply(&r, &mut z);
     let mut p = z.clone();
@@ -237,26 +247,10 @@ pub fn bicgstab(
     max_iter: usize,
 ) -> SolveReport {
     let n = b.len();
-    let bn = norm(b);
-    if bn == 0.0 {
-        x.iter_mut().for_each(|v| *v = 0.0);
-        return SolveReport {
-            iterations: 0,
-            relative_residual: 0.0,
-            converged: true,
-        };
-    }
-    let mut r = vec![0.0; n];
-    spmv(a, x, &mut r);
-    fill(&mut r, |k, v| b[k] - v);
-    let mut rel = norm(&r) / bn;
-    if rel <= tol {
-        return SolveReport {
-            iterations: 0,
-            relative_residual: rel,
-            converged: true,
-        };
-    }
+    let (mut r, bn, mut rel) = match start(a, b, x, tol) {
+        Ok(v) => v,
+        Err(done) => return done,
+    };
     let r_hat = r.clone();
     let (mut rho, mut alpha, mut omega) = (1.0, 1.0, 1.0);
     let mut v = vec![0.0; n];

@@ -166,25 +166,15 @@ pub fn solve_pressure(
     };
     // ILU(0) of a symmetric M-matrix is symmetric (it is IC(0)), so CG may use either
     let use_cg = settings.solver == PressureSolverKind::Auto && sys.symmetric;
-    let rep = if use_cg {
-        krylov::cg(
-            &sys.matrix,
-            &sys.rhs,
-            &mut x,
-            &pre,
-            settings.tolerance,
-            settings.max_iterations,
-        )
-    } else {
-        krylov::bicgstab(
-            &sys.matrix,
-            &sys.rhs,
-            &mut x,
-            &pre,
-            settings.tolerance,
-            settings.max_iterations,
-        )
-    };
+    let solver = if use_cg { krylov::cg } else { krylov::bicgstab };
+    let rep = solver(
+        &sys.matrix,
+        &sys.rhs,
+        &mut x,
+        &pre,
+        settings.tolerance,
+        settings.max_iterations,
+    );
     let solve_s = t1.elapsed().as_secs_f64();
     let nf = p.n_fluid;
     for i in 0..nf {
