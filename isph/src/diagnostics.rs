@@ -34,7 +34,10 @@ pub fn front_position(p: &Particles, nb: &Neighbours, dx: f64) -> f64 {
     let mut x = f64::NEG_INFINITY;
     for i in 0..p.n_fluid {
         // pairs of a Verlet list beyond the support (W = 0) are not neighbours
-        let fluid_nbrs = nb.range(i).filter(|&q| (nb.j[q] as usize) < p.n_fluid && nb.w[q] > 0.0).count();
+        let fluid_nbrs = nb
+            .range(i)
+            .filter(|&q| (nb.j[q] as usize) < p.n_fluid && nb.w[q] > 0.0)
+            .count();
         if fluid_nbrs >= 3 && p.pos[i].x > x {
             x = p.pos[i].x;
         }

@@ -19,6 +19,7 @@ pub mod output;
 pub mod particles;
 pub mod pressure;
 pub mod progress;
+pub mod rheology;
 pub mod run;
 pub mod scene;
 pub mod shifting;

@@ -1,0 +1,220 @@
+//! Constitutive laws of the fluid as an apparent viscosity mu(gamma_dot) [Pa s], the form in
+//! which Eq. (3) uses them (paper Sec. 3c):
+//!
+//! - Newtonian: mu;
+//! - power law: K gamma_dot^(n-1);
+//! - Bingham: tau_B / gamma_dot + mu_B;
+//! - Herschel-Bulkley, Eq. (27): tau_B / gamma_dot + K gamma_dot^(n-1)
+//!   (Table 1's column "K" is the index n = 0.5; mu_B = 0.07 Pa s^n is the consistency K).
+//!
+//! A yield stress makes mu unbounded as gamma_dot -> 0, so every yield-stress law carries a
+//! regularisation:
+//!
+//! - Papanastasiou (1987): tau_B (1 - exp(-m gamma_dot)) / gamma_dot, finite (tau_B m) at rest,
+//!   evaluated as tau_B m (-expm1(-x)) / x with x = m gamma_dot, which has no cancellation for
+//!   small x;
+//! - bi-viscosity (O'Donovan & Tanner 1984): mu_r = ratio * K below the critical shear rate
+//!   where the law reaches mu_r;
+//! - a plain cap at max_viscosity_pa_s.
+//!
+//! A shear-thinning power-law term K gamma_dot^(n-1) (n < 1) also diverges at rest; it is cut at
+//! the same bound (bi-viscosity and cap) or, with Papanastasiou, at `PAPANASTASIOU_CAP_FACTOR`
+//! times the yield plateau tau_B m. This module does not depend on particles: the viscous stage
+//! evaluates it per particle from the shear rate of Eq. (26).
+
+use serde::{Deserialize, Serialize};
+
+/// With Papanastasiou, the power-law part may not exceed this multiple of tau_B m.
+pub const PAPANASTASIOU_CAP_FACTOR: f64 = 10.0;
+
+/// How a yield stress (or a shear-thinning index) is kept finite at rest.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Regularisation {
+    /// Papanastasiou (1987) with exponent m [s].
+    Papanastasiou { m_s: f64 },
+    /// Bi-viscosity: mu_r = ratio * K (or ratio * mu_B) below the critical shear rate.
+    BiViscosity { ratio: f64 },
+    /// mu = min(law, max_viscosity_pa_s).
+    Cap { max_viscosity_pa_s: f64 },
+}
+
+/// A generalised-Newtonian law.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Law {
+    Newtonian {
+        mu_pa_s: f64,
+    },
+    /// K [Pa s^n], n [-].
+    PowerLaw {
+        k: f64,
+        n: f64,
+        reg: Regularisation,
+    },
+    /// tau_B [Pa], K [Pa s^n], n [-]; Bingham is n = 1 with K = mu_B.
+    HerschelBulkley {
+        tau_b: f64,
+        k: f64,
+        n: f64,
+        reg: Regularisation,
+    },
+}
+
+impl Law {
+    /// Apparent viscosity [Pa s] at shear rate `gamma_dot` [1/s] (>= 0).
+    pub fn apparent_viscosity(&self, gamma_dot: f64) -> f64 {
+        let g = gamma_dot.max(0.0);
+        match *self {
+            Law::Newtonian { mu_pa_s } => mu_pa_s,
+            Law::PowerLaw { k, n, reg } => Self::herschel_bulkley(0.0, k, n, reg, g),
+            Law::HerschelBulkley { tau_b, k, n, reg } => Self::herschel_bulkley(tau_b, k, n, reg, g),
+        }
+    }
+
+    fn herschel_bulkley(tau_b: f64, k: f64, n: f64, reg: Regularisation, g: f64) -> f64 {
+        // tau_B / gamma_dot, unregularised
+        let yield_part = |tau_b: f64, g: f64| {
+            if tau_b == 0.0 {
+                0.0
+            } else if g > 0.0 {
+                tau_b / g
+            } else {
+                f64::INFINITY
+            }
+        };
+        // K gamma_dot^(n-1): infinite at rest for n < 1, zero for n > 1
+        let power = |g: f64| {
+            if g > 0.0 {
+                k * g.powf(n - 1.0)
+            } else if n < 1.0 {
+                f64::INFINITY
+            } else if n == 1.0 {
+                k
+            } else {
+                0.0
+            }
+        };
+        match reg {
+            Regularisation::Papanastasiou { m_s } => {
+                let x = m_s * g;
+                // tau_B (1 - e^-x) / gamma_dot = tau_B m (-expm1(-x)) / x, -> tau_B m as x -> 0
+                let regularised = if x > 0.0 {
+                    tau_b * m_s * (-(-x).exp_m1()) / x
+                } else {
+                    tau_b * m_s
+                };
+                let cap = PAPANASTASIOU_CAP_FACTOR * (tau_b * m_s).max(k);
+                regularised + power(g).min(cap)
+            }
+            Regularisation::BiViscosity { ratio } => (yield_part(tau_b, g) + power(g)).min(ratio * k),
+            Regularisation::Cap { max_viscosity_pa_s } => (yield_part(tau_b, g) + power(g)).min(max_viscosity_pa_s),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// Table 1 mud: tau_B = 25 Pa, K = 0.07 Pa s^0.5, n = 0.5.
+    fn mud(reg: Regularisation) -> Law {
+        Law::HerschelBulkley {
+            tau_b: 25.0,
+            k: 0.07,
+            n: 0.5,
+            reg,
+        }
+    }
+
+    #[test]
+    fn herschel_bulkley_matches_eq_27_away_from_rest() {
+        for reg in [
+            Regularisation::Papanastasiou { m_s: 1000.0 },
+            Regularisation::BiViscosity { ratio: 1e9 },
+            Regularisation::Cap {
+                max_viscosity_pa_s: 1e9,
+            },
+        ] {
+            for g in [1.0f64, 10.0, 1e3, 1e5] {
+                let exact = 25.0 / g + 0.07 * g.powf(-0.5);
+                // Papanastasiou differs by tau_B exp(-m g)/g: below 1e-300 here
+                assert_relative_eq!(mud(reg).apparent_viscosity(g), exact, max_relative = 1e-12);
+            }
+        }
+        // K gamma_dot^n reaches the yield stress at gamma_dot = (25 / 0.07)^2 = 1.28e5 1/s (issue 3)
+        let g = (25.0f64 / 0.07).powi(2);
+        assert_relative_eq!(0.07 * g.sqrt(), 25.0, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn papanastasiou_is_finite_and_free_of_cancellation_at_rest() {
+        let law = mud(Regularisation::Papanastasiou { m_s: 100.0 });
+        // plateau tau_B m = 2500 Pa s, plus the capped power-law part 10 x 2500
+        assert_relative_eq!(law.apparent_viscosity(0.0), 2500.0 + 25_000.0, max_relative = 1e-12);
+        // x = m gamma_dot = 1e-12: the naive (1 - exp(-x)) / x loses all digits; expm1 does not
+        let g = 1e-14;
+        let yield_part = Law::HerschelBulkley {
+            tau_b: 25.0,
+            k: 0.0,
+            n: 1.0,
+            reg: Regularisation::Papanastasiou { m_s: 100.0 },
+        }
+        .apparent_viscosity(g);
+        assert_relative_eq!(yield_part, 2500.0 * (1.0 - 0.5e-12), max_relative = 1e-15);
+        // continuous and decreasing in gamma_dot
+        let mut last = f64::INFINITY;
+        for k in 0..200 {
+            let g = 10f64.powf(-6.0 + k as f64 * 0.05);
+            let mu = law.apparent_viscosity(g);
+            assert!(
+                mu.is_finite() && mu <= last * (1.0 + 1e-12),
+                "gamma_dot {g}: {mu} after {last}"
+            );
+            last = mu;
+        }
+    }
+
+    #[test]
+    fn bingham_bi_viscosity_and_cap_bound_the_viscosity() {
+        let bingham = |reg| Law::HerschelBulkley {
+            tau_b: 10.0,
+            k: 0.1,
+            n: 1.0,
+            reg,
+        };
+        let bi = bingham(Regularisation::BiViscosity { ratio: 1000.0 });
+        assert_eq!(bi.apparent_viscosity(0.0), 100.0);
+        // the critical shear rate tau_B / (mu_r - mu_B) joins the two branches continuously
+        let gc = 10.0 / (100.0 - 0.1);
+        assert_relative_eq!(bi.apparent_viscosity(gc), 100.0, max_relative = 1e-12);
+        assert_relative_eq!(
+            bi.apparent_viscosity(10.0 * gc),
+            10.0 / (10.0 * gc) + 0.1,
+            max_relative = 1e-12
+        );
+        let cap = bingham(Regularisation::Cap {
+            max_viscosity_pa_s: 1e6,
+        });
+        assert_eq!(cap.apparent_viscosity(0.0), 1e6);
+        // power laws: thinning capped at rest, thickening vanishing at rest
+        let thin = Law::PowerLaw {
+            k: 1.0,
+            n: 0.2,
+            reg: Regularisation::Cap {
+                max_viscosity_pa_s: 50.0,
+            },
+        };
+        assert_eq!(thin.apparent_viscosity(0.0), 50.0);
+        assert_relative_eq!(thin.apparent_viscosity(2.0), 2f64.powf(-0.8), max_relative = 1e-12);
+        let thick = Law::PowerLaw {
+            k: 1.0,
+            n: 1.5,
+            reg: Regularisation::Cap {
+                max_viscosity_pa_s: 50.0,
+            },
+        };
+        assert_eq!(thick.apparent_viscosity(0.0), 0.0);
+        assert_relative_eq!(thick.apparent_viscosity(4.0), 2.0, max_relative = 1e-12);
+    }
+}
