@@ -228,6 +228,9 @@ pub struct Fluid {
     /// Reference density rho_0 [kg/m^3].
     pub density_kg_m3: f64,
     pub rheology: Rheology,
+    /// Discretisation of the viscous term; default the paper's Eq. (23).
+    #[serde(default)]
+    pub viscous_operator: ViscousOperator,
     /// Where the fluid is at t = 0; particles fill the union of the regions.
     pub regions: Vec<Region>,
 }
@@ -243,6 +246,17 @@ pub enum Rheology {
         /// Dynamic viscosity mu [Pa s].
         viscosity_pa_s: f64,
     },
+}
+
+/// Discretisation of (1/rho) div tau.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscousOperator {
+    /// Eq. (23) with velocity gradients from Eq. (24) (the paper).
+    #[default]
+    StressDivergence,
+    /// Morris, Fox & Zhu (1997): a compact Laplacian of the velocity.
+    Morris,
 }
 
 /// A region of the plane, for the initial fluid.

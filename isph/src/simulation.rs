@@ -18,7 +18,7 @@ use crate::kernel::Kernel;
 use crate::neighbours::{self, Neighbours, PeriodicX};
 use crate::particles::{lattice_density, Particles};
 use crate::pressure::{self, ProjectionReport};
-use crate::scene::{Rheology, Scene, SurfacePressure, WallSlip};
+use crate::scene::{Rheology, Scene, SurfacePressure, ViscousOperator, WallSlip};
 use crate::shifting;
 use crate::timestep::{self, FlowState, Limiter};
 use crate::viscosity;
@@ -239,9 +239,17 @@ impl Simulation {
         let t = Instant::now();
         let a_visc: Option<Vec<Vec2>> = self.viscosity_pa_s().map(|mu| {
             let v = viscosity::viscous_velocities(&self.particles, &nb, &self.wall_free_slip);
-            let grads = viscosity::velocity_gradients(&self.particles, &nb, &v);
             let mu = vec![mu; self.particles.len()];
-            viscosity::stress_divergence(&self.particles, &nb, &grads, &mu)
+            match self.scene.fluid.viscous_operator {
+                ViscousOperator::StressDivergence => {
+                    let grads = viscosity::velocity_gradients(&self.particles, &nb, &v);
+                    viscosity::stress_divergence(&self.particles, &nb, &grads, &mu)
+                }
+                ViscousOperator::Morris => {
+                    let eta = self.scene.numerics.pressure.eta_over_h * self.kernel.h;
+                    viscosity::morris(&self.particles, &nb, &v, &mu, eta)
+                }
+            }
         });
         self.times.viscosity_s += t.elapsed().as_secs_f64();
 
