@@ -106,6 +106,7 @@ impl Law {
                 let cap = PAPANASTASIOU_CAP_FACTOR * (tau_b * m_s).max(k);
                 regularised + power(g).min(cap)
             }
+            // bi-viscosity is the cap mu_r = ratio * K
             Regularisation::BiViscosity { ratio } => (yield_part(tau_b, g) + power(g)).min(ratio * k),
             Regularisation::Cap { max_viscosity_pa_s } => (yield_part(tau_b, g) + power(g)).min(max_viscosity_pa_s),
         }

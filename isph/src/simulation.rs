@@ -229,25 +229,28 @@ impl Simulation {
         let nf = self.particles.n_fluid;
         let g = self.gravity;
 
-        // 1. viscous acceleration at r_t. The neighbour list is built once, at r_t, with a skin
-        // that covers the predictor's displacement, and refreshed at r* (a Verlet list).
+        // 1. viscous acceleration at r_t. A viscous scene needs neighbours at r_t and at r*: one
+        // list is built at r_t with a skin that covers the predictor's displacement and refreshed
+        // at r* (a Verlet list). An inviscid scene builds its list at r* only.
+        let mu = self.viscosity_pa_s();
         let t = Instant::now();
-        let v_max = diagnostics::max_speed(&self.particles);
-        let skin = 2.0 * v_max * dt * 1.000_001 + 1e-12 * self.kernel.h;
-        let mut nb = neighbours::build_with_skin(&self.particles.pos, nf, &self.kernel, self.periodic, skin);
+        let nb_t = mu.map(|_| {
+            let skin = 2.0 * diagnostics::max_speed(&self.particles) * dt * 1.000_001 + 1e-12 * self.kernel.h;
+            neighbours::build_with_skin(&self.particles.pos, nf, &self.kernel, self.periodic, skin)
+        });
         self.times.neighbours_s += t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let a_visc: Option<Vec<Vec2>> = self.viscosity_pa_s().map(|mu| {
-            let v = viscosity::viscous_velocities(&self.particles, &nb, &self.wall_free_slip);
+        let a_visc: Option<Vec<Vec2>> = mu.zip(nb_t.as_ref()).map(|(mu, nb)| {
+            let v = viscosity::viscous_velocities(&self.particles, nb, &self.wall_free_slip);
             let mu = vec![mu; self.particles.len()];
             match self.scene.fluid.viscous_operator {
                 ViscousOperator::StressDivergence => {
-                    let grads = viscosity::velocity_gradients(&self.particles, &nb, &v);
-                    viscosity::stress_divergence(&self.particles, &nb, &grads, &mu)
+                    let grads = viscosity::velocity_gradients(&self.particles, nb, &v);
+                    viscosity::stress_divergence(&self.particles, nb, &grads, &mu)
                 }
                 ViscousOperator::Morris => {
                     let eta = self.scene.numerics.pressure.eta_over_h * self.kernel.h;
-                    viscosity::morris(&self.particles, &nb, &v, &mu, eta)
+                    viscosity::morris(&self.particles, nb, &v, &mu, eta)
                 }
             }
         });
@@ -274,7 +277,13 @@ impl Simulation {
 
         // 3. neighbours, density (11) and free surface at r*
         let t = Instant::now();
-        neighbours::refresh(&mut nb, &rstar, &self.kernel, self.periodic);
+        let nb = match nb_t {
+            Some(mut nb) => {
+                neighbours::refresh(&mut nb, &rstar, &self.kernel, self.periodic);
+                nb
+            }
+            None => self.build_neighbours(&rstar),
+        };
         self.times.neighbours_s += t.elapsed().as_secs_f64();
         let t = Instant::now();
         let pos_t = std::mem::replace(&mut self.particles.pos, rstar);
