@@ -26,6 +26,7 @@ pub mod shifting;
 pub mod simulation;
 pub mod surface;
 pub mod timestep;
+pub mod turbulence;
 pub mod viscosity;
 
 pub use scene::Scene;

@@ -18,14 +18,11 @@
 //! - a plain cap at max_viscosity_pa_s.
 //!
 //! A shear-thinning power-law term K gamma_dot^(n-1) (n < 1) also diverges at rest; it is cut at
-//! the same bound (bi-viscosity and cap) or, with Papanastasiou, at `PAPANASTASIOU_CAP_FACTOR`
-//! times the yield plateau tau_B m. This module does not depend on particles: the viscous stage
-//! evaluates it per particle from the shear rate of Eq. (26).
+//! the same bound (bi-viscosity and cap) or, with Papanastasiou, turns Newtonian below the same
+//! shear rate 1/m as the yield term: K m^(1-n). This module does not depend on particles: the
+//! viscous stage evaluates it per particle from the shear rate of Eq. (26).
 
 use serde::{Deserialize, Serialize};
-
-/// With Papanastasiou, the power-law part may not exceed this multiple of tau_B m.
-pub const PAPANASTASIOU_CAP_FACTOR: f64 = 10.0;
 
 /// How a yield stress (or a shear-thinning index) is kept finite at rest.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -33,7 +30,8 @@ pub const PAPANASTASIOU_CAP_FACTOR: f64 = 10.0;
 pub enum Regularisation {
     /// Papanastasiou (1987) with exponent m [s].
     Papanastasiou { m_s: f64 },
-    /// Bi-viscosity: mu_r = ratio * K (or ratio * mu_B) below the critical shear rate.
+    /// Bi-viscosity: mu_r = ratio * K * (1 1/s)^(n-1) (ratio * mu_B for Bingham) below the critical
+    /// shear rate; typical ratios are 1e3-1e4.
     BiViscosity { ratio: f64 },
     /// mu = min(law, max_viscosity_pa_s).
     Cap { max_viscosity_pa_s: f64 },
@@ -61,6 +59,21 @@ pub enum Law {
 }
 
 impl Law {
+    /// The viscosity at rest [Pa s]: the largest the law reaches (0 for a shear-thickening power law).
+    pub fn rest_viscosity(&self) -> f64 {
+        self.apparent_viscosity(0.0)
+    }
+
+    /// True if the unregularised law is unbounded at rest (a yield stress, or n < 1): the stiff
+    /// laws for which the implicit viscous step is the default.
+    pub fn is_stiff(&self) -> bool {
+        match *self {
+            Law::Newtonian { .. } => false,
+            Law::PowerLaw { n, .. } => n < 1.0,
+            Law::HerschelBulkley { tau_b, n, .. } => tau_b > 0.0 || n < 1.0,
+        }
+    }
+
     /// Apparent viscosity [Pa s] at shear rate `gamma_dot` [1/s] (>= 0).
     pub fn apparent_viscosity(&self, gamma_dot: f64) -> f64 {
         let g = gamma_dot.max(0.0);
@@ -103,8 +116,13 @@ impl Law {
                 } else {
                     tau_b * m_s
                 };
-                let cap = PAPANASTASIOU_CAP_FACTOR * (tau_b * m_s).max(k);
-                regularised + power(g).min(cap)
+                // the power part turns Newtonian below gamma_dot = 1/m, as the yield part does
+                let power_part = if n < 1.0 {
+                    power(g).min(k * m_s.powf(1.0 - n))
+                } else {
+                    power(g)
+                };
+                regularised + power_part
             }
             // bi-viscosity is the cap mu_r = ratio * K
             Regularisation::BiViscosity { ratio } => (yield_part(tau_b, g) + power(g)).min(ratio * k),
@@ -151,8 +169,8 @@ mod tests {
     #[test]
     fn papanastasiou_is_finite_and_free_of_cancellation_at_rest() {
         let law = mud(Regularisation::Papanastasiou { m_s: 100.0 });
-        // plateau tau_B m = 2500 Pa s, plus the capped power-law part 10 x 2500
-        assert_relative_eq!(law.apparent_viscosity(0.0), 2500.0 + 25_000.0, max_relative = 1e-12);
+        // plateau tau_B m = 2500 Pa s, plus the power-law part at 1/m: K m^(1-n) = 0.7 Pa s
+        assert_relative_eq!(law.apparent_viscosity(0.0), 2500.0 + 0.7, max_relative = 1e-12);
         // x = m gamma_dot = 1e-12: the naive (1 - exp(-x)) / x loses all digits; expm1 does not
         let g = 1e-14;
         let yield_part = Law::HerschelBulkley {

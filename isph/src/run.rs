@@ -56,6 +56,16 @@ pub struct Summary {
     pub max_poisson_iterations: usize,
     pub poisson_not_converged: u64,
     pub poisson_tolerance: f64,
+    /// "none" (inviscid), "explicit" or "implicit".
+    pub viscous_step: String,
+    /// Largest fluid viscosity (apparent + eddy) met in any step [Pa s].
+    pub max_viscosity_pa_s: f64,
+    /// The explicit viscous limit viscous_number rho h^2 / mu at that viscosity [s] (what an
+    /// explicit run would have needed; with `viscous_number` of an adaptive scene, else 0.125).
+    pub explicit_viscous_dt_limit_s: Option<f64>,
+    pub mean_viscous_iterations: f64,
+    pub max_viscous_iterations: usize,
+    pub viscous_not_converged: u64,
     /// Eq. (28) over fluid particles off the free surface, at the last step.
     pub final_density_error: f64,
     pub max_density_error: f64,
@@ -112,6 +122,8 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
     let mut pvd: Vec<(f64, String)> = Vec::new();
     let mut limiters: BTreeMap<String, u64> = BTreeMap::new();
     let (mut it_sum, mut it_max, mut not_conv) = (0usize, 0usize, 0u64);
+    let (mut vit_sum, mut vit_max, mut vnot_conv) = (0usize, 0usize, 0u64);
+    let mut nu_seen = sim.last_nu_max;
     let (mut dt_min, mut dt_max) = (f64::INFINITY, 0.0f64);
     let mut wall_corr = 0u64;
     let mut max_derr = 0.0f64;
@@ -150,14 +162,42 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
         if sim.scene.output.vtu {
             let file = format!("{label}.vtu");
             let speed: Vec<f64> = sim.particles.vel.iter().map(|v| v.norm()).collect();
-            output::write_vtu(
-                &out.join("fields").join(&file),
-                &sim.particles,
-                &[ExtraField {
-                    name: "speed",
-                    values: &speed,
-                }],
-            )?;
+            let mut extra = vec![ExtraField {
+                name: "speed",
+                values: &speed,
+            }];
+            // viscous fields on fluid particles, zero on walls
+            let visc = sim.viscous_fields_now();
+            let pad = |f: &[f64]| {
+                let mut v = f.to_vec();
+                v.resize(sim.particles.len(), 0.0);
+                v
+            };
+            let (mu, gamma, tp) = match &visc {
+                Some(f) => (
+                    pad(&f.mu[..sim.particles.n_fluid]),
+                    pad(&f.shear_rate),
+                    f.turbulence_parameter().map(|t| pad(&t)),
+                ),
+                None => (Vec::new(), Vec::new(), None),
+            };
+            if visc.is_some() {
+                extra.push(ExtraField {
+                    name: "viscosity_pa_s",
+                    values: &mu,
+                });
+                extra.push(ExtraField {
+                    name: "shear_rate_1_s",
+                    values: &gamma,
+                });
+            }
+            if let Some(tp) = &tp {
+                extra.push(ExtraField {
+                    name: "turbulence_parameter",
+                    values: tp,
+                });
+            }
+            output::write_vtu(&out.join("fields").join(&file), &sim.particles, &extra)?;
             pvd.push((t, file));
             output::write_pvd(&out.join("fields").join("fields.pvd"), pvd)?;
         }
@@ -192,7 +232,14 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
             rep.projection.solve.relative_residual,
             rep.projection.free_surface as f64,
             rep.wall_corrections as f64,
+            rep.viscous.map_or(0.0, |v| v.iterations as f64),
         ]);
+        if let Some(v) = rep.viscous {
+            vit_sum += v.iterations;
+            vit_max = vit_max.max(v.iterations);
+            vnot_conv += (!v.converged) as u64;
+        }
+        nu_seen = nu_seen.max(sim.last_nu_max);
         it_sum += rep.projection.solve.iterations;
         it_max = it_max.max(rep.projection.solve.iterations);
         not_conv += (!rep.projection.solve.converged) as u64;
@@ -235,6 +282,7 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
             "poisson_relative_residual",
             "free_surface_particles",
             "wall_corrections",
+            "viscous_iterations",
         ],
         &step_rows,
     )?;
@@ -274,6 +322,23 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
         max_poisson_iterations: it_max,
         poisson_not_converged: not_conv,
         poisson_tolerance: sim.scene.numerics.pressure.tolerance,
+        viscous_step: match &sim.viscous {
+            None => "none",
+            Some(v) if v.implicit => "implicit",
+            Some(_) => "explicit",
+        }
+        .into(),
+        max_viscosity_pa_s: nu_seen * sim.particles.rho0,
+        explicit_viscous_dt_limit_s: sim.viscous.as_ref().map(|_| {
+            let number = match sim.scene.numerics.time_step {
+                crate::scene::TimeStep::Adaptive { viscous_number, .. } => viscous_number,
+                crate::scene::TimeStep::Fixed { .. } => crate::timestep::DEFAULT_VISCOUS_NUMBER,
+            };
+            number * sim.kernel.h * sim.kernel.h / nu_seen.max(1e-300)
+        }),
+        mean_viscous_iterations: vit_sum as f64 / steps as f64,
+        max_viscous_iterations: vit_max,
+        viscous_not_converged: vnot_conv,
         final_density_error: last_derr,
         max_density_error: max_derr,
         mass_initial_kg_per_m: mass0,

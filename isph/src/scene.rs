@@ -6,6 +6,7 @@
 //! the time step is assembled from exactly those parts.
 
 use crate::kernel::KernelKind;
+use crate::rheology::{Law, Regularisation};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -54,7 +55,29 @@ pub struct Scene {
     /// Particle shifting, if present.
     #[serde(default)]
     pub shifting: Option<Shifting>,
+    /// Sub-particle-scale turbulence model, if present (none: no eddy viscosity is computed).
+    #[serde(default)]
+    pub turbulence: Option<Turbulence>,
     pub output: Output,
+}
+
+/// Smagorinsky eddy viscosity, Eqs. (5)-(7) with the printed slips corrected:
+/// mu_t = rho (C_s l)^2 gamma_dot, l = sqrt(dx dy) = dx, C_s = constant (1 - exp(-(y+/25)^3)).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Turbulence {
+    Smagorinsky {
+        /// C_s away from walls; default 0.1 (the paper; range 0.094-0.2).
+        #[serde(default = "default_smagorinsky")]
+        constant: f64,
+        /// Van Driest-type damping of Eq. (7) near walls; default true.
+        #[serde(default = "yes")]
+        wall_damping: bool,
+    },
+}
+
+fn default_smagorinsky() -> f64 {
+    0.1
 }
 
 fn default_gravity() -> [f64; 2] {
@@ -78,6 +101,44 @@ pub struct Numerics {
     pub pressure: PressureSettings,
     #[serde(default)]
     pub free_surface: FreeSurfaceSettings,
+    #[serde(default)]
+    pub viscosity: ViscositySettings,
+}
+
+/// How the viscous term is integrated in time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscosityMode {
+    /// Implicit for laws unbounded at rest (yield stress, shear thinning), explicit otherwise.
+    #[default]
+    Auto,
+    /// Forward Euler; the step obeys dt <= viscous_number rho h^2 / mu_max.
+    Explicit,
+    /// Backward Euler on the velocity with the viscosity of the step's start (needs the Morris
+    /// operator): unconditionally stable.
+    Implicit,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViscositySettings {
+    #[serde(default)]
+    pub mode: ViscosityMode,
+    /// Relative residual tolerance of the implicit solve; default 1e-8.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    #[serde(default = "default_max_iterations")]
+    pub max_iterations: usize,
+}
+
+impl Default for ViscositySettings {
+    fn default() -> Self {
+        Self {
+            mode: ViscosityMode::Auto,
+            tolerance: default_tolerance(),
+            max_iterations: default_max_iterations(),
+        }
+    }
 }
 
 fn default_h_over_dx() -> f64 {
@@ -228,7 +289,7 @@ pub struct Fluid {
     /// Reference density rho_0 [kg/m^3].
     pub density_kg_m3: f64,
     pub rheology: Rheology,
-    /// Discretisation of the viscous term; default the paper's Eq. (23).
+    /// Discretisation of the viscous term; default the Morris form (see `ViscousOperator`).
     #[serde(default)]
     pub viscous_operator: ViscousOperator,
     /// Where the fluid is at t = 0; particles fill the union of the regions.
@@ -246,16 +307,98 @@ pub enum Rheology {
         /// Dynamic viscosity mu [Pa s].
         viscosity_pa_s: f64,
     },
+    /// mu = K gamma_dot^(n-1).
+    PowerLaw {
+        /// Consistency K [Pa s^n].
+        consistency_pa_sn: f64,
+        /// Flow-behaviour index n [-].
+        index: f64,
+        /// Default: Papanastasiou-consistent plateau with m = 100 s (Newtonian below 0.01 1/s).
+        #[serde(default = "default_regularisation")]
+        regularisation: Regularisation,
+    },
+    /// mu = tau_B / gamma_dot + mu_B (Herschel-Bulkley with n = 1).
+    Bingham {
+        /// Yield stress tau_B [Pa].
+        yield_stress_pa: f64,
+        /// Plastic viscosity mu_B [Pa s].
+        plastic_viscosity_pa_s: f64,
+        #[serde(default = "default_regularisation")]
+        regularisation: Regularisation,
+    },
+    /// mu = tau_B / gamma_dot + K gamma_dot^(n-1), Eq. (27).
+    HerschelBulkley {
+        /// Yield stress tau_B [Pa].
+        yield_stress_pa: f64,
+        /// Consistency K (the paper's mu_B) [Pa s^n].
+        consistency_pa_sn: f64,
+        /// Flow-behaviour index n [-] (Table 1's column "K").
+        index: f64,
+        /// Default Papanastasiou with m = 100 s: the regularised yield stress is within 1 % of
+        /// tau_B above gamma_dot = 0.046 1/s; the plateau is tau_B m.
+        #[serde(default = "default_regularisation")]
+        regularisation: Regularisation,
+    },
+}
+
+/// Papanastasiou with m = 100 s.
+pub fn default_regularisation() -> Regularisation {
+    Regularisation::Papanastasiou { m_s: 100.0 }
+}
+
+impl Rheology {
+    /// The constitutive law, or None for an inviscid fluid.
+    pub fn law(&self) -> Option<Law> {
+        Some(match *self {
+            Rheology::Inviscid => return None,
+            Rheology::Newtonian { viscosity_pa_s } => Law::Newtonian {
+                mu_pa_s: viscosity_pa_s,
+            },
+            Rheology::PowerLaw {
+                consistency_pa_sn,
+                index,
+                regularisation,
+            } => Law::PowerLaw {
+                k: consistency_pa_sn,
+                n: index,
+                reg: regularisation,
+            },
+            Rheology::Bingham {
+                yield_stress_pa,
+                plastic_viscosity_pa_s,
+                regularisation,
+            } => Law::HerschelBulkley {
+                tau_b: yield_stress_pa,
+                k: plastic_viscosity_pa_s,
+                n: 1.0,
+                reg: regularisation,
+            },
+            Rheology::HerschelBulkley {
+                yield_stress_pa,
+                consistency_pa_sn,
+                index,
+                regularisation,
+            } => Law::HerschelBulkley {
+                tau_b: yield_stress_pa,
+                k: consistency_pa_sn,
+                n: index,
+                reg: regularisation,
+            },
+        })
+    }
 }
 
 /// Discretisation of (1/rho) div tau.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum ViscousOperator {
-    /// Eq. (23) with velocity gradients from Eq. (24) (the paper).
-    #[default]
+    /// Eq. (23) with velocity gradients from Eq. (24) (the paper). Explicit only; it leaves a
+    /// two-spacing velocity mode undamped (docs/method.md).
     StressDivergence,
-    /// Morris, Fox & Zhu (1997): a compact Laplacian of the velocity.
+    /// Morris, Fox & Zhu (1997) with the pair viscosity mu_i + mu_j: a compact Laplacian of the
+    /// velocity, equal to div(2 mu S) for unidirectional flow and for constant mu; explicit or
+    /// implicit. The default.
+    #[default]
     Morris,
 }
 
@@ -380,6 +523,16 @@ impl Scene {
         Ok(scene)
     }
 
+    /// The viscous time integration after resolving `auto`; Explicit for an inviscid fluid.
+    pub fn viscosity_mode(&self) -> ViscosityMode {
+        match (self.numerics.viscosity.mode, self.fluid.rheology.law()) {
+            (_, None) => ViscosityMode::Explicit,
+            (ViscosityMode::Auto, Some(law)) if law.is_stiff() => ViscosityMode::Implicit,
+            (ViscosityMode::Auto, Some(_)) => ViscosityMode::Explicit,
+            (m, _) => m,
+        }
+    }
+
     /// Smoothing length h [m].
     pub fn h(&self) -> f64 {
         self.numerics.h_over_dx * self.numerics.dx_m
@@ -405,8 +558,12 @@ impl Scene {
             return Err(invalid("name", "\"\"", "a non-empty string"));
         }
         for (k, g) in self.gravity_m_s2.iter().enumerate() {
-            if !g.is_finite() || g.abs() > 1e3 {
-                return Err(invalid(&format!("gravity_m_s2[{k}]"), g, "finite, |g| <= 1000 m/s^2"));
+            if !g.is_finite() || g.abs() > 1e5 {
+                return Err(invalid(
+                    &format!("gravity_m_s2[{k}]"),
+                    g,
+                    "finite, |g| <= 1e5 m/s^2 (a body force per unit mass)",
+                ));
             }
         }
         let n = &self.numerics;
@@ -460,10 +617,96 @@ impl Scene {
                 "at most 1e5 kg/m^3",
             ));
         }
-        match self.fluid.rheology {
+        let nonneg = |field: &str, v: f64| -> Result<(), SceneError> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(field, v, "a finite number >= 0"))
+            }
+        };
+        let check_reg = |r: &Regularisation| -> Result<(), SceneError> {
+            match *r {
+                Regularisation::Papanastasiou { m_s } => {
+                    finite_pos("fluid.rheology.regularisation.m_s", m_s)?;
+                    if m_s > 1e8 {
+                        return Err(invalid("fluid.rheology.regularisation.m_s", m_s, "at most 1e8 s"));
+                    }
+                }
+                Regularisation::BiViscosity { ratio } => {
+                    if !(ratio.is_finite() && ratio > 1.0) {
+                        return Err(invalid(
+                            "fluid.rheology.regularisation.ratio",
+                            ratio,
+                            "a finite number > 1",
+                        ));
+                    }
+                }
+                Regularisation::Cap { max_viscosity_pa_s } => {
+                    finite_pos("fluid.rheology.regularisation.max_viscosity_pa_s", max_viscosity_pa_s)?
+                }
+            }
+            Ok(())
+        };
+        let check_index = |n: f64| in_range("fluid.rheology.index", n, 0.05, 2.0);
+        match &self.fluid.rheology {
             Rheology::Inviscid => {}
             Rheology::Newtonian { viscosity_pa_s } => {
-                finite_pos("fluid.rheology.viscosity_pa_s", viscosity_pa_s)?;
+                finite_pos("fluid.rheology.viscosity_pa_s", *viscosity_pa_s)?;
+            }
+            Rheology::PowerLaw {
+                consistency_pa_sn,
+                index,
+                regularisation,
+            } => {
+                finite_pos("fluid.rheology.consistency_pa_sn", *consistency_pa_sn)?;
+                check_index(*index)?;
+                check_reg(regularisation)?;
+            }
+            Rheology::Bingham {
+                yield_stress_pa,
+                plastic_viscosity_pa_s,
+                regularisation,
+            } => {
+                nonneg("fluid.rheology.yield_stress_pa", *yield_stress_pa)?;
+                finite_pos("fluid.rheology.plastic_viscosity_pa_s", *plastic_viscosity_pa_s)?;
+                check_reg(regularisation)?;
+            }
+            Rheology::HerschelBulkley {
+                yield_stress_pa,
+                consistency_pa_sn,
+                index,
+                regularisation,
+            } => {
+                nonneg("fluid.rheology.yield_stress_pa", *yield_stress_pa)?;
+                finite_pos("fluid.rheology.consistency_pa_sn", *consistency_pa_sn)?;
+                check_index(*index)?;
+                check_reg(regularisation)?;
+            }
+        }
+        let v = &n.viscosity;
+        in_range("numerics.viscosity.tolerance", v.tolerance, 1e-14, 1e-2)?;
+        if v.max_iterations == 0 || v.max_iterations > 1_000_000 {
+            return Err(invalid(
+                "numerics.viscosity.max_iterations",
+                v.max_iterations,
+                "an integer in [1, 1000000]",
+            ));
+        }
+        if self.viscosity_mode() == ViscosityMode::Implicit && self.fluid.viscous_operator != ViscousOperator::Morris {
+            return Err(invalid(
+                "fluid.viscous_operator",
+                "\"stress_divergence\"",
+                "\"morris\" when the viscous step is implicit (numerics.viscosity.mode = \"implicit\", or \"auto\" with a yield stress or n < 1); Eq. (23) is explicit only",
+            ));
+        }
+        if let Some(Turbulence::Smagorinsky { constant, .. }) = &self.turbulence {
+            in_range("turbulence.constant", *constant, 0.0, 0.5)?;
+            if self.fluid.rheology.law().is_none() {
+                return Err(invalid(
+                    "turbulence",
+                    "smagorinsky",
+                    "a viscous fluid (fluid.rheology other than \"inviscid\"): y+ needs a molecular viscosity",
+                ));
             }
         }
         if self.fluid.regions.is_empty() {

@@ -6,7 +6,10 @@
 //! with wall particles in the sum (a wall is "full" of particles), and, for particles on the
 //! free surface, only the component tangent to the surface (normal = -grad C / |grad C|),
 //! so that shifting never pulls the surface inward or pushes it outward. Each shift is capped.
-//! Velocities are not corrected by a Taylor term (the shift is a small fraction of dx).
+//! The velocity of a shifted particle is corrected to first order, v += (grad v) dr (Xu, Stansby &
+//! Laurence 2009; Lind et al. 2012, Sec. 3.2), with grad v from Eq. (24) and mirrored wall
+//! velocities: without it a particle shifted across a sheared layer keeps the velocity of the
+//! layer it left (measured in Bingham Poiseuille flow: profile noise of 3.6 % of u_max).
 
 use crate::geometry::Vec2;
 use crate::kernel::Kernel;

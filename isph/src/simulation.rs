@@ -15,13 +15,14 @@ use crate::boundary::Walls;
 use crate::diagnostics;
 use crate::geometry::Vec2;
 use crate::kernel::Kernel;
+use crate::krylov::SolveReport;
 use crate::neighbours::{self, Neighbours, PeriodicX};
 use crate::particles::{lattice_density, Particles};
 use crate::pressure::{self, ProjectionReport};
-use crate::scene::{Rheology, Scene, SurfacePressure, ViscousOperator, WallSlip};
+use crate::scene::{Scene, SurfacePressure, WallSlip};
 use crate::shifting;
 use crate::timestep::{self, FlowState, Limiter};
-use crate::viscosity;
+use crate::viscosity::{ViscousFields, ViscousModel};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::time::Instant;
@@ -62,6 +63,8 @@ pub enum SimError {
 pub struct StageTimes {
     pub neighbours_s: f64,
     pub viscosity_s: f64,
+    /// The implicit viscous solve (part of `viscosity_s`).
+    pub viscous_solve_s: f64,
     pub density_and_surface_s: f64,
     pub poisson_assembly_s: f64,
     pub poisson_solve_s: f64,
@@ -87,6 +90,8 @@ pub struct StepReport {
     pub dt: f64,
     pub limiter: Limiter,
     pub projection: ProjectionReport,
+    /// The implicit viscous solve, if the scene has one.
+    pub viscous: Option<SolveReport>,
     pub wall_corrections: usize,
 }
 
@@ -104,6 +109,10 @@ pub struct Simulation {
     pub times: StageTimes,
     /// Largest fluid acceleration of the last step [m/s^2].
     pub last_a_max: f64,
+    /// The viscous stage, if the scene is viscous.
+    pub viscous: Option<ViscousModel>,
+    /// Largest kinematic viscosity of the last step [m^2/s] (the rest viscosity at the start).
+    pub last_nu_max: f64,
     /// Free-slip flag of every wall particle.
     wall_free_slip: Vec<bool>,
     /// How P = 0 at the free surface enters the Poisson equation.
@@ -158,7 +167,13 @@ impl Simulation {
                 ),
             },
         };
+        let viscous = ViscousModel::from_scene(&scene, kernel.h);
+        let last_nu_max = viscous
+            .as_ref()
+            .map_or(0.0, |v| v.law.rest_viscosity() / particles.rho0);
         let mut sim = Self {
+            viscous,
+            last_nu_max,
             surface,
             kernel,
             walls,
@@ -189,12 +204,11 @@ impl Simulation {
         neighbours::build(pos, self.particles.n_fluid, &self.kernel, self.periodic)
     }
 
-    /// Dynamic viscosity [Pa s] if the scene has a viscous term.
-    fn viscosity_pa_s(&self) -> Option<f64> {
-        match self.scene.fluid.rheology {
-            Rheology::Inviscid => None,
-            Rheology::Newtonian { viscosity_pa_s } => Some(viscosity_pa_s),
-        }
+    /// Viscosity fields at the present state (for output), if the scene is viscous.
+    pub fn viscous_fields_now(&self) -> Option<ViscousFields> {
+        let model = self.viscous.as_ref()?;
+        let nb = self.build_neighbours(&self.particles.pos);
+        Some(model.fields_now(&self.particles, &nb, &self.walls, &self.wall_free_slip))
     }
 
     /// The step the controller allows now, clipped to land on `next_event`.
@@ -203,7 +217,8 @@ impl Simulation {
             h: self.kernel.h,
             v_max: diagnostics::max_speed(&self.particles),
             a_max: self.last_a_max,
-            nu_max: self.viscosity_pa_s().map(|mu| mu / self.particles.rho0),
+            // the explicit viscous limit, from the largest viscosity of the last step
+            nu_max: self.viscous.as_ref().filter(|v| !v.implicit).map(|_| self.last_nu_max),
         };
         let (dt, lim) = timestep::choose(&self.scene.numerics.time_step, &state);
         timestep::clip_to_event(self.time, dt, lim, next_event)
@@ -229,40 +244,50 @@ impl Simulation {
         let nf = self.particles.n_fluid;
         let g = self.gravity;
 
-        // 1. viscous acceleration at r_t. A viscous scene needs neighbours at r_t and at r*: one
-        // list is built at r_t with a skin that covers the predictor's displacement and refreshed
-        // at r* (a Verlet list). An inviscid scene builds its list at r* only.
-        let mu = self.viscosity_pa_s();
+        // 1.-2. viscous stage at r_t and predictor, Eqs. (12)-(14). A viscous scene needs
+        // neighbours at r_t and at r*: one list is built at r_t with a skin that covers the
+        // predictor's displacement and refreshed at r* (a Verlet list). An inviscid scene builds
+        // its list at r* only.
         let t = Instant::now();
-        let nb_t = mu.map(|_| {
+        let nb_t = self.viscous.as_ref().map(|_| {
             let skin = 2.0 * diagnostics::max_speed(&self.particles) * dt * 1.000_001 + 1e-12 * self.kernel.h;
             neighbours::build_with_skin(&self.particles.pos, nf, &self.kernel, self.periodic, skin)
         });
         self.times.neighbours_s += t.elapsed().as_secs_f64();
         let t = Instant::now();
-        let a_visc: Option<Vec<Vec2>> = mu.zip(nb_t.as_ref()).map(|(mu, nb)| {
-            let v = viscosity::viscous_velocities(&self.particles, nb, &self.wall_free_slip);
-            let mu = vec![mu; self.particles.len()];
-            match self.scene.fluid.viscous_operator {
-                ViscousOperator::StressDivergence => {
-                    let grads = viscosity::velocity_gradients(&self.particles, nb, &v);
-                    viscosity::stress_divergence(&self.particles, nb, &grads, &mu)
-                }
-                ViscousOperator::Morris => {
-                    let eta = self.scene.numerics.pressure.eta_over_h * self.kernel.h;
-                    viscosity::morris(&self.particles, nb, &v, &mu, eta)
-                }
+        let (vstar, viscous_solve, nu_max) = match (self.viscous.as_ref(), nb_t.as_ref()) {
+            (Some(model), Some(nb)) => {
+                let st = model.step(&self.particles, nb, &self.walls, &self.wall_free_slip, g, dt);
+                let nu = st.fields.max_fluid_viscosity() / self.particles.rho0;
+                (st.vstar, st.solve, nu)
             }
-        });
-        self.times.viscosity_s += t.elapsed().as_secs_f64();
-
-        // 2. predictor, Eqs. (12)-(14)
+            _ => {
+                let p = &self.particles;
+                let v: Vec<Vec2> = p.vel[..nf].par_iter().map(|v| v + g * dt).collect();
+                (v, None, 0.0)
+            }
+        };
+        let elapsed = t.elapsed().as_secs_f64();
+        if self.viscous.is_some() {
+            self.times.viscosity_s += elapsed;
+            if viscous_solve.is_some() {
+                self.times.viscous_solve_s += elapsed;
+            }
+        } else {
+            self.times.update_s += elapsed;
+        }
+        if let Some(rep) = viscous_solve {
+            if !rep.relative_residual.is_finite() {
+                return Err(SimError::NonFinite {
+                    step: self.steps + 1,
+                    time_s: self.time,
+                    particle: 0,
+                    quantity: "implicit viscous residual",
+                });
+            }
+        }
         let t = Instant::now();
         let p = &self.particles;
-        let vstar: Vec<Vec2> = (0..nf)
-            .into_par_iter()
-            .map(|i| p.vel[i] + (g + a_visc.as_ref().map_or(Vec2::zeros(), |a| a[i])) * dt)
-            .collect();
         let mut rstar = p.pos.clone();
         rstar[..nf]
             .par_iter_mut()
@@ -347,7 +372,9 @@ impl Simulation {
                 sh.max_shift_over_dx * dx,
             );
             let mut r: Vec<Vec2> = (0..nf).map(|i| self.particles.pos[i] + ds[i]).collect();
-            let mut v = self.particles.vel[..nf].to_vec();
+            let vv = crate::viscosity::viscous_velocities(&self.particles, &nb1, &self.wall_free_slip);
+            let grads = crate::viscosity::velocity_gradients(&self.particles, &nb1, &vv);
+            let mut v: Vec<Vec2> = (0..nf).map(|i| self.particles.vel[i] + grads[i] * ds[i]).collect();
             self.enforce_boundaries(&mut r, &mut v);
             self.check_state(&r, &v)?;
             self.particles.pos[..nf].copy_from_slice(&r);
@@ -357,12 +384,16 @@ impl Simulation {
 
         self.nb_star = nb;
         self.last_a_max = a_max;
+        if self.viscous.is_some() {
+            self.last_nu_max = nu_max;
+        }
         self.time += dt;
         self.steps += 1;
         Ok(StepReport {
             dt,
             limiter,
             projection: proj,
+            viscous: viscous_solve,
             wall_corrections: corrections,
         })
     }

@@ -34,6 +34,9 @@ impl Limiter {
     }
 }
 
+/// The viscous number that bounds a fixed step with explicit viscosity (Morris et al. 1997).
+pub const DEFAULT_VISCOUS_NUMBER: f64 = 0.125;
+
 /// The inputs of the adaptive limits.
 #[derive(Debug, Clone, Copy)]
 pub struct FlowState {
@@ -50,7 +53,13 @@ pub struct FlowState {
 /// The step from `t` that the controller allows, before output clipping.
 pub fn choose(ts: &TimeStep, s: &FlowState) -> (f64, Limiter) {
     match *ts {
-        TimeStep::Fixed { dt_s } => (dt_s, Limiter::Fixed),
+        // an explicit viscous term is unstable above its limit, so even a fixed step obeys it
+        TimeStep::Fixed { dt_s } => match s.nu_max {
+            Some(nu) if nu > 0.0 && DEFAULT_VISCOUS_NUMBER * s.h * s.h / nu < dt_s => {
+                (DEFAULT_VISCOUS_NUMBER * s.h * s.h / nu, Limiter::Viscous)
+            }
+            _ => (dt_s, Limiter::Fixed),
+        },
         TimeStep::Adaptive {
             cfl,
             viscous_number,

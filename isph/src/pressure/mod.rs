@@ -153,7 +153,8 @@ pub fn solve_pressure(
     let wall = WallPressure::new(p, nb, &accel, wall_normal, g, wall_dry);
     let v_wall = wall.wall_mean(p, nb, vstar);
     let source = divergence_source(p, nb, vstar, &v_wall, dt, settings.density_relaxation);
-    let sys = poisson::assemble(p, nb, &wall, &source, eta, surface, pin_if_closed(p));
+    let pinned = pin_if_closed(p);
+    let sys = poisson::assemble(p, nb, &wall, &source, eta, surface, pinned);
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let mut x: Vec<f64> = sys.particle.iter().map(|&i| p.pressure[i as usize]).collect();
@@ -183,7 +184,9 @@ pub fn solve_pressure(
     for (r, &i) in sys.particle.iter().enumerate() {
         p.pressure[i as usize] = x[r];
     }
-    wall.apply(p, nb, wall_dry);
+    // a closed domain has pressure up to a constant (pinned at 0 somewhere), so negative wall
+    // pressures there are not suction at a dry wall
+    wall.apply(p, nb, wall_dry, pinned.is_none());
     let report = ProjectionReport {
         solve: rep,
         unknowns: sys.particle.len(),

@@ -94,8 +94,9 @@ impl WallPressure {
     }
 
     /// Fills the pressure of every wall particle from the fluid pressures, clipped at 0, and
-    /// marks in `dry` the wall particles whose extrapolation was negative.
-    pub fn apply(&self, p: &mut Particles, nb: &Neighbours, dry: &mut [bool]) {
+    /// marks in `dry` the wall particles whose extrapolation was negative. With `clip` false (a
+    /// closed domain, where pressure is relative) nothing is clipped and no wall is dry.
+    pub fn apply(&self, p: &mut Particles, nb: &Neighbours, dry: &mut [bool], clip: bool) {
         let nf = p.n_fluid;
         let (fluid, wall) = p.pressure.split_at_mut(nf);
         wall.par_iter_mut()
@@ -108,9 +109,14 @@ impl WallPressure {
                     s += nb.w[q] * fluid[nb.j[q] as usize];
                 }
                 let raw = s * self.inv_wsum[k] + self.kappa[k];
-                // a wall particle with no fluid neighbour is dry as well
-                *d = raw < 0.0 || self.inv_wsum[k] == 0.0 && nb.range(w).is_empty();
-                *pw = raw.max(0.0);
+                if clip {
+                    // a wall particle with no fluid neighbour is dry as well
+                    *d = raw < 0.0 || self.inv_wsum[k] == 0.0 && nb.range(w).is_empty();
+                    *pw = raw.max(0.0);
+                } else {
+                    *d = false;
+                    *pw = raw;
+                }
             });
     }
 }

@@ -97,14 +97,15 @@ pub fn stress_divergence(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>],
 }
 
 /// Viscous acceleration in the form of Morris, Fox & Zhu (1997, Eq. 29), a Laplacian of the
-/// velocity with the pair viscosity mu_i + mu_j (Shao & Lo 2003 use it for non-Newtonian mud):
+/// velocity, with one viscosity per pair, `pair_mu[q]` for pair q of the neighbour list (Morris
+/// et al. use (mu_i + mu_j) / 2; see `pair_viscosities` for the one used here):
 ///
-///   a_i = sum_j m_j (mu_i + mu_j) / (rho_i rho_j) (r_ij . grad_i W_ij) / (r_ij^2 + eta^2) (v_i - v_j).
+///   a_i = sum_j m_j 2 mu_ij / (rho_i rho_j) (r_ij . grad_i W_ij) / (r_ij^2 + eta^2) (v_i - v_j).
 ///
 /// Its stencil is compact, so it damps the two-spacing velocity mode that the double sum of
 /// Eqs. (23)-(24) leaves alone (measured: a row-to-row oscillation of 12 % of u_max near the
 /// walls of start-up Poiseuille flow after 0.11 s with Eq. 23, none with this form).
-pub fn morris(p: &Particles, nb: &Neighbours, v: &[Vec2], mu: &[f64], eta: f64) -> Vec<Vec2> {
+pub fn morris(p: &Particles, nb: &Neighbours, v: &[Vec2], pair_mu: &[f64], eta: f64) -> Vec<Vec2> {
     let m = p.mass;
     let eta2 = eta * eta;
     (0..p.n_fluid)
@@ -114,10 +115,35 @@ pub fn morris(p: &Particles, nb: &Neighbours, v: &[Vec2], mu: &[f64], eta: f64) 
             for q in nb.range(i) {
                 let j = nb.j[q] as usize;
                 let r2 = nb.rij[q].norm_squared();
-                let c = m * (mu[i] + mu[j]) / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
+                let c = m * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
                 a += (v[i] - v[j]) * c;
             }
             a
         })
         .collect()
+}
+
+/// The pair velocity gradient of fluid particle i and neighbour j: the mean of the particle
+/// gradients (Eq. 24; the fluid particle's own for a wall neighbour) with its component along
+/// the pair replaced by the pair's own difference,
+///
+///   G_ij = Gbar + ((v_j - v_i)/|r_ij| - Gbar e) (x) e,    e = (r_j - r_i)/|r_ij|,
+///
+/// the face-gradient correction of finite volumes (Jasak 1996, Eq. 3.34 in spirit). A pair
+/// viscosity mu(gamma_dot(G_ij)) then sees the same rate as the pair's flux v_i - v_j; for a
+/// yield-stress fluid, where mu ~ tau_B / gamma_dot, a mismatch between the two rates would
+/// multiply tau_B by their ratio.
+#[inline]
+pub fn pair_gradient(gi: &Matrix2<f64>, gj: Option<&Matrix2<f64>>, vi: Vec2, vj: Vec2, rij: Vec2) -> Matrix2<f64> {
+    let gbar = match gj {
+        Some(gj) => (gi + gj) * 0.5,
+        None => *gi,
+    };
+    let r = rij.norm();
+    if r == 0.0 {
+        return gbar;
+    }
+    let e = -rij / r; // from i to j
+    let along = (vj - vi) / r;
+    gbar + (along - gbar * e) * e.transpose()
 }

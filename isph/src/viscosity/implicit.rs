@@ -1,0 +1,137 @@
+//! Backward-Euler viscous step with the Morris operator (Morris, Fox & Zhu 1997, Eq. 29):
+//!
+//!   v**_i - dt sum_j c_ij (v**_j - v**_i) = v_i + g dt,
+//!   c_ij = m 2 mu_ij / (rho_i rho_j) |r_ij . grad_i W_ij| / (r_ij^2 + eta^2) >= 0,
+//!
+//! with the viscosity mu of the step's start (a lagged, Picard linearisation). For a wall
+//! neighbour j the wall velocity of the step's start (the mirrored fluid velocity, see
+//! `operators::viscous_velocities`) goes to the right-hand side, so the matrix is
+//! I + dt L with L a weighted graph Laplacian: symmetric, diagonally dominant and positive
+//! definite for any dt and any viscosity, hence solved by preconditioned conjugate gradients
+//! (ILU(0), which on a symmetric matrix is the incomplete Cholesky factor). Both velocity
+//! components share the matrix. At dt -> 0 the step equals the explicit Morris step.
+
+use crate::geometry::Vec2;
+use crate::krylov::{self, Ilu0, Preconditioner, SolveReport};
+use crate::neighbours::Neighbours;
+use crate::particles::Particles;
+use rayon::prelude::*;
+use sprs::CsMat;
+
+const CHUNK: usize = 512;
+
+/// The assembled system for the fluid particles: matrix and the two right-hand sides.
+pub struct ViscousSystem {
+    pub matrix: CsMat<f64>,
+    pub rhs_x: Vec<f64>,
+    pub rhs_y: Vec<f64>,
+}
+
+/// Assembles I + dt L and the right-hand side `start[i]` + dt sum_walls c_iw v_w.
+/// `v` holds the velocity of every particle as the viscous term sees it (walls mirrored),
+/// `pair_mu` the viscosity of every pair of the fluid rows [Pa s], `start` the fluid
+/// velocities v_t + g dt.
+pub fn assemble(
+    p: &Particles,
+    nb: &Neighbours,
+    v: &[Vec2],
+    pair_mu: &[f64],
+    eta: f64,
+    dt: f64,
+    start: &[Vec2],
+) -> ViscousSystem {
+    let nf = p.n_fluid;
+    let m = p.mass;
+    let eta2 = eta * eta;
+    type Chunk = (Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>, Vec<f64>);
+    let chunks: Vec<Chunk> = (0..nf.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let rows = c * CHUNK..((c + 1) * CHUNK).min(nf);
+            let mut counts = Vec::with_capacity(rows.len());
+            let mut cols = Vec::with_capacity(rows.len() * 24);
+            let mut vals = Vec::with_capacity(rows.len() * 24);
+            let mut bx = Vec::with_capacity(rows.len());
+            let mut by = Vec::with_capacity(rows.len());
+            let mut entries: Vec<(usize, f64)> = Vec::with_capacity(64);
+            for i in rows {
+                entries.clear();
+                let mut diag = 1.0;
+                let mut b = start[i];
+                for q in nb.range(i) {
+                    if nb.f[q] == 0.0 {
+                        continue; // a Verlet-list pair outside the support
+                    }
+                    let j = nb.j[q] as usize;
+                    let r2 = nb.rij[q].norm_squared();
+                    // c_ij >= 0 (f = (dW/dr)/r <= 0)
+                    let c_ij = -m * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
+                    let a = dt * c_ij;
+                    diag += a;
+                    if j < nf {
+                        entries.push((j, -a));
+                    } else {
+                        b += v[j] * a;
+                    }
+                }
+                entries.push((i, diag));
+                entries.sort_unstable_by_key(|e| e.0);
+                let before = cols.len();
+                for &(col, val) in entries.iter() {
+                    if cols.len() > before && *cols.last().unwrap() == col {
+                        *vals.last_mut().unwrap() += val;
+                    } else {
+                        cols.push(col);
+                        vals.push(val);
+                    }
+                }
+                counts.push(cols.len() - before);
+                bx.push(b.x);
+                by.push(b.y);
+            }
+            (counts, cols, vals, bx, by)
+        })
+        .collect();
+    let nnz: usize = chunks.iter().map(|c| c.1.len()).sum();
+    let mut indptr = Vec::with_capacity(nf + 1);
+    let mut indices = Vec::with_capacity(nnz);
+    let mut data = Vec::with_capacity(nnz);
+    let (mut rhs_x, mut rhs_y) = (Vec::with_capacity(nf), Vec::with_capacity(nf));
+    indptr.push(0);
+    for (counts, cols, vals, bx, by) in chunks {
+        for c in counts {
+            indptr.push(indptr.last().unwrap() + c);
+        }
+        indices.extend(cols);
+        data.extend(vals);
+        rhs_x.extend(bx);
+        rhs_y.extend(by);
+    }
+    ViscousSystem {
+        matrix: CsMat::new((nf, nf), indptr, indices, data),
+        rhs_x,
+        rhs_y,
+    }
+}
+
+/// Solves the system for both components, starting from `start`; returns the new fluid
+/// velocities and one report (iterations summed over the components, the worse residual).
+pub fn solve(sys: &ViscousSystem, start: &[Vec2], tol: f64, max_iter: usize) -> (Vec<Vec2>, SolveReport) {
+    let pre = match Ilu0::new(&sys.matrix) {
+        Some(f) => Preconditioner::Ilu0(f),
+        None => Preconditioner::jacobi(&sys.matrix),
+    };
+    let mut x: Vec<f64> = start.iter().map(|v| v.x).collect();
+    let mut y: Vec<f64> = start.iter().map(|v| v.y).collect();
+    let rx = krylov::cg(&sys.matrix, &sys.rhs_x, &mut x, &pre, tol, max_iter);
+    let ry = krylov::cg(&sys.matrix, &sys.rhs_y, &mut y, &pre, tol, max_iter);
+    let v = x.iter().zip(&y).map(|(a, b)| Vec2::new(*a, *b)).collect();
+    (
+        v,
+        SolveReport {
+            iterations: rx.iterations + ry.iterations,
+            relative_residual: rx.relative_residual.max(ry.relative_residual),
+            converged: rx.converged && ry.converged,
+        },
+    )
+}

@@ -1,0 +1,241 @@
+//! The viscous stage of a step: per-particle viscosity from the rheology (Eq. 27) and the
+//! optional Smagorinsky eddy viscosity (Eq. 5), then the velocity update by the viscous term,
+//! explicit (`operators`) or implicit (`implicit`).
+//!
+//! Shear rate: gamma_dot = sqrt(2 S:S) of Eq. (26) from the difference-form gradient of Eq. (24)
+//! (no kernel-gradient correction), evaluated at the step's start. The viscosity of a wall
+//! particle is the Shepard mean of its fluid neighbours'.
+//!
+//! The Morris operator takes one viscosity per pair. For a Newtonian law it is (mu_i + mu_j)/2.
+//! For any other law it is the law evaluated at the pair's own shear rate (`pair_gradient`),
+//! plus the mean eddy viscosity of the two: measured on Herschel-Bulkley Poiseuille flow with
+//! the plug at 0.9 h, the particle mean instead left the plug at 47 % of its velocity after the
+//! spin-up time, because mu ~ tau_B / gamma_dot turns any mismatch between the rate that sets mu
+//! and the rate of the flux into a multiple of tau_B.
+
+pub mod implicit;
+pub mod operators;
+
+pub use operators::{morris, pair_gradient, shear_rate, stress_divergence, velocity_gradients, viscous_velocities};
+
+use crate::boundary::Walls;
+use crate::geometry::Vec2;
+use crate::krylov::SolveReport;
+use crate::neighbours::Neighbours;
+use crate::particles::Particles;
+use crate::rheology::Law;
+use crate::scene::{Scene, Turbulence, ViscosityMode, ViscousOperator};
+use crate::turbulence::Smagorinsky;
+use rayon::prelude::*;
+
+/// Everything the viscous stage needs, assembled from the scene's declared physics.
+#[derive(Debug, Clone)]
+pub struct ViscousModel {
+    pub law: Law,
+    pub turbulence: Option<Smagorinsky>,
+    pub operator: ViscousOperator,
+    /// Backward Euler (true) or forward Euler.
+    pub implicit: bool,
+    pub tolerance: f64,
+    pub max_iterations: usize,
+    /// eta of the Morris operator, as in the Laplacian of Eq. (21) [m].
+    pub eta_m: f64,
+}
+
+/// Viscosity fields at the step's start.
+#[derive(Debug, Clone, Default)]
+pub struct ViscousFields {
+    /// Total viscosity mu_app + mu_t of every particle (walls: Shepard mean) [Pa s].
+    pub mu: Vec<f64>,
+    /// Apparent (molecular) viscosity of every fluid particle [Pa s].
+    pub mu_app: Vec<f64>,
+    /// Eddy viscosity of every fluid particle [Pa s], when the scene has turbulence.
+    pub mu_t: Option<Vec<f64>>,
+    /// Shear rate of every fluid particle, Eq. (26) [1/s].
+    pub shear_rate: Vec<f64>,
+    /// Viscosity of every pair of the fluid rows of the neighbour list (the Morris operator's)
+    /// [Pa s]; empty for the Eq. (23) operator.
+    pub pair_mu: Vec<f64>,
+}
+
+impl ViscousFields {
+    /// Largest total viscosity of a fluid particle or pair [Pa s].
+    pub fn max_fluid_viscosity(&self) -> f64 {
+        let particles = self.mu[..self.mu_app.len()].iter().copied().fold(0.0, f64::max);
+        self.pair_mu.iter().copied().fold(particles, f64::max)
+    }
+
+    /// The turbulence parameter T.P = mu_t / mu of Eq. (8), per fluid particle.
+    pub fn turbulence_parameter(&self) -> Option<Vec<f64>> {
+        self.mu_t.as_ref().map(|t| {
+            t.iter()
+                .zip(&self.mu_app)
+                .map(|(t, m)| if *m > 0.0 { t / m } else { 0.0 })
+                .collect()
+        })
+    }
+}
+
+/// The viscous stage's result: V* before the projection (fluid particles).
+pub struct ViscousStep {
+    pub vstar: Vec<Vec2>,
+    /// The implicit solve, if any.
+    pub solve: Option<SolveReport>,
+    pub fields: ViscousFields,
+}
+
+impl ViscousModel {
+    /// The model of a viscous scene, None for an inviscid one.
+    pub fn from_scene(scene: &Scene, h: f64) -> Option<Self> {
+        let law = scene.fluid.rheology.law()?;
+        let turbulence = scene.turbulence.as_ref().map(|t| match *t {
+            Turbulence::Smagorinsky { constant, wall_damping } => Smagorinsky {
+                constant,
+                filter_width_m: scene.numerics.dx_m,
+                wall_damping,
+            },
+        });
+        Some(Self {
+            law,
+            turbulence,
+            operator: scene.fluid.viscous_operator,
+            implicit: scene.viscosity_mode() == ViscosityMode::Implicit,
+            tolerance: scene.numerics.viscosity.tolerance,
+            max_iterations: scene.numerics.viscosity.max_iterations,
+            eta_m: scene.numerics.pressure.eta_over_h * h,
+        })
+    }
+
+    /// Viscosity fields for the velocities `v` (walls mirrored) and gradients `grads`.
+    pub fn fields(
+        &self,
+        p: &Particles,
+        nb: &Neighbours,
+        v: &[Vec2],
+        grads: &[nalgebra::Matrix2<f64>],
+        walls: &Walls,
+    ) -> ViscousFields {
+        let nf = p.n_fluid;
+        let shear: Vec<f64> = grads[..nf].par_iter().map(shear_rate).collect();
+        let mu_app: Vec<f64> = shear.par_iter().map(|g| self.law.apparent_viscosity(*g)).collect();
+        let mu_t = self.turbulence.map(|model| {
+            let has_walls = !walls.shapes.is_empty();
+            (0..nf)
+                .into_par_iter()
+                .map(|i| {
+                    let y = has_walls.then(|| walls.min_signed_distance(p.pos[i]));
+                    model.eddy_viscosity(p.density[i], shear[i], mu_app[i], y)
+                })
+                .collect::<Vec<f64>>()
+        });
+        let mut mu = vec![0.0; p.len()];
+        match &mu_t {
+            Some(t) => mu[..nf]
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, m)| *m = mu_app[i] + t[i]),
+            None => mu[..nf].copy_from_slice(&mu_app),
+        }
+        let (fluid, wall) = mu.split_at_mut(nf);
+        wall.par_iter_mut().enumerate().for_each(|(k, mw)| {
+            let (mut s, mut ws) = (0.0, 0.0);
+            for q in nb.range(nf + k) {
+                s += fluid[nb.j[q] as usize] * nb.w[q];
+                ws += nb.w[q];
+            }
+            *mw = if ws > 0.0 { s / ws } else { 0.0 };
+        });
+        let pair_mu = match self.operator {
+            ViscousOperator::StressDivergence => Vec::new(),
+            ViscousOperator::Morris => self.pair_viscosities(p, nb, v, grads, &mu, mu_t.as_deref()),
+        };
+        ViscousFields {
+            mu,
+            mu_app,
+            mu_t,
+            shear_rate: shear,
+            pair_mu,
+        }
+    }
+
+    /// One viscosity per pair of the fluid rows (see the module comment).
+    fn pair_viscosities(
+        &self,
+        p: &Particles,
+        nb: &Neighbours,
+        v: &[Vec2],
+        grads: &[nalgebra::Matrix2<f64>],
+        mu: &[f64],
+        mu_t: Option<&[f64]>,
+    ) -> Vec<f64> {
+        let nf = p.n_fluid;
+        let mut out = vec![0.0; nb.start[nf]];
+        let newtonian = matches!(self.law, Law::Newtonian { .. });
+        // rows of the neighbour list are contiguous, so the output splits row by row
+        let mut rows: Vec<&mut [f64]> = Vec::with_capacity(nf);
+        let mut rest = out.as_mut_slice();
+        for i in 0..nf {
+            let (row, tail) = rest.split_at_mut(nb.count(i));
+            rows.push(row);
+            rest = tail;
+        }
+        rows.into_par_iter().enumerate().for_each(|(i, row)| {
+            for (k, q) in nb.range(i).enumerate() {
+                let j = nb.j[q] as usize;
+                row[k] = if newtonian {
+                    0.5 * (mu[i] + mu[j])
+                } else {
+                    let gj = (j < nf).then(|| &grads[j]);
+                    let g = pair_gradient(&grads[i], gj, v[i], v[j], nb.rij[q]);
+                    let eddy = mu_t.map_or(0.0, |t| 0.5 * (t[i] + if j < nf { t[j] } else { t[i] }));
+                    self.law.apparent_viscosity(shear_rate(&g)) + eddy
+                };
+            }
+        });
+        out
+    }
+
+    /// Fields at the present state for output (neighbours at the present positions).
+    pub fn fields_now(&self, p: &Particles, nb: &Neighbours, walls: &Walls, free_slip: &[bool]) -> ViscousFields {
+        let v = viscous_velocities(p, nb, free_slip);
+        let grads = velocity_gradients(p, nb, &v);
+        self.fields(p, nb, &v, &grads, walls)
+    }
+
+    /// V* = V_t + (g + (1/rho) div tau) dt, Eqs. (13)-(14), with the viscous term explicit or
+    /// implicit. `nb` lists neighbours at r_t.
+    pub fn step(
+        &self,
+        p: &Particles,
+        nb: &Neighbours,
+        walls: &Walls,
+        free_slip: &[bool],
+        g: Vec2,
+        dt: f64,
+    ) -> ViscousStep {
+        let nf = p.n_fluid;
+        let v = viscous_velocities(p, nb, free_slip);
+        let grads = velocity_gradients(p, nb, &v);
+        let fields = self.fields(p, nb, &v, &grads, walls);
+        let start: Vec<Vec2> = p.vel[..nf].par_iter().map(|v| v + g * dt).collect();
+        if self.implicit {
+            let sys = implicit::assemble(p, nb, &v, &fields.pair_mu, self.eta_m, dt, &start);
+            let (vstar, rep) = implicit::solve(&sys, &start, self.tolerance, self.max_iterations);
+            return ViscousStep {
+                vstar,
+                solve: Some(rep),
+                fields,
+            };
+        }
+        let a = match self.operator {
+            ViscousOperator::StressDivergence => stress_divergence(p, nb, &grads, &fields.mu),
+            ViscousOperator::Morris => morris(p, nb, &v, &fields.pair_mu, self.eta_m),
+        };
+        let vstar = start.par_iter().zip(a.par_iter()).map(|(s, a)| s + a * dt).collect();
+        ViscousStep {
+            vstar,
+            solve: None,
+            fields,
+        }
+    }
+}

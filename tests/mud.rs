@@ -1,0 +1,150 @@
+//! The mud dam break of the paper (case 4a, `data/scenes/dambreak_mud.toml`) at coarse spacing,
+//! and implicit against explicit viscosity (issue 3).
+
+use compare::front::read_front;
+use e2e::{assert_sane, data, scratch};
+use isph::rheology::Regularisation;
+use isph::run::{apply_overrides, run_with, RunOptions};
+use isph::scene::Rheology;
+use isph::Scene;
+
+/// Inviscid Ritter front of a dam of depth 0.11 m whose front starts at x = 0.5 m [m].
+fn ritter(t: f64) -> f64 {
+    0.5 + 2.0 * (9.81f64 * 0.11).sqrt() * t
+}
+
+#[test]
+fn implicit_mud_dam_break_is_stable_at_the_paper_dt_and_slower_than_ritter() {
+    // dx = 11 mm (450 particles), to 0.45 s, inside the bound's validity (t < 0.48 s), with
+    // Papanastasiou m = 1000 s (25,000 Pa s at rest; the scene's 100 s gives only 82 x at this dx)
+    let dx = 0.011;
+    let mut scene = Scene::from_file(&data().join("scenes").join("dambreak_mud.toml")).unwrap();
+    if let Rheology::HerschelBulkley { regularisation, .. } = &mut scene.fluid.rheology {
+        *regularisation = Regularisation::Papanastasiou { m_s: 1000.0 };
+    }
+    let scene = apply_overrides(
+        scene,
+        &RunOptions {
+            dx_m: Some(dx),
+            t_end_s: Some(0.45),
+            quiet: true,
+        },
+    )
+    .unwrap();
+    let out = scratch("mud-dambreak");
+    let (s, sim) = run_with(scene, &out, true).unwrap();
+    assert_sane(&s, &sim, 0.0, 2.0, 0.0);
+    assert_eq!(s.viscous_step, "implicit");
+    // the paper's fixed dt = 0.001 s all the way, although the regularisation (Papanastasiou,
+    // m = 100 s: 2,500 Pa s at rest) puts the explicit limit more than 100 times lower
+    assert_eq!(s.max_dt_s, 0.001);
+    assert!(s.min_dt_s > 0.999e-3, "dt shrank to {}", s.min_dt_s);
+    let explicit = s.explicit_viscous_dt_limit_s.unwrap();
+    eprintln!(
+        "explicit viscous limit {explicit:.3e} s, {:.0} x below dt",
+        1e-3 / explicit
+    );
+    assert!(explicit <= 1e-5, "explicit limit {explicit:.3e} s: not 100 x below dt");
+    assert_eq!(s.viscous_not_converged, 0);
+    let front = read_front(&out).unwrap();
+    for &(t, x) in &front {
+        // the front is the outermost particle plus dx/2, so it carries dx/2 of slack
+        assert!(
+            x <= ritter(t) + 0.5 * dx,
+            "front {x:.4} m at t = {t:.3} s passes Ritter {:.4} m",
+            ritter(t)
+        );
+    }
+    // and it moves: a stuck plug would pass the test above
+    let (t_last, x_last) = *front.last().unwrap();
+    eprintln!("front at {t_last:.2} s: {x_last:.3} m (Ritter {:.3} m)", ritter(t_last));
+    assert!(x_last > 0.6, "front only reached {x_last:.3} m");
+    // the turbulence parameter of Eq. (8) is in the fields, with the viscosity and shear rate
+    let vtu = std::fs::read_to_string(out.join("fields").join("t_0.2000.vtu")).unwrap();
+    for field in [
+        "turbulence_parameter",
+        "viscosity_pa_s",
+        "shear_rate_1_s",
+        "pressure",
+        "velocity",
+    ] {
+        assert!(vtu.contains(&format!("Name=\"{field}\"")), "no {field} in the VTU file");
+    }
+}
+
+#[test]
+fn a_scene_without_turbulence_writes_no_turbulence_field() {
+    let mut scene = Scene::from_file(&data().join("scenes").join("dambreak_mud.toml")).unwrap();
+    scene.turbulence = None;
+    scene.numerics.dx_m = 0.02;
+    scene.numerics.t_end_s = 0.01;
+    scene.output.times_s = vec![0.01];
+    let out = scratch("mud-no-les");
+    let (s, _) = run_with(scene, &out, true).unwrap();
+    assert_eq!(s.status, "completed");
+    let vtu = std::fs::read_to_string(out.join("fields").join("t_0.0100.vtu")).unwrap();
+    assert!(vtu.contains("Name=\"viscosity_pa_s\""));
+    assert!(!vtu.contains("turbulence_parameter"));
+}
+
+/// Newtonian start-up Poiseuille flow (Morris et al. 1997 parameters) in both viscous modes.
+fn poiseuille(mode: &str, t_end: f64) -> isph::Simulation {
+    let text = format!(
+        r#"
+name = "poiseuille_{mode}"
+gravity_m_s2 = [2.0e-4, 0.0]
+[numerics]
+dx_m = 5.0e-5
+t_end_s = {t_end}
+time_step = {{ mode = "fixed", dt_s = 2.5e-4 }}
+viscosity = {{ mode = "{mode}" }}
+[fluid]
+density_kg_m3 = 1000.0
+rheology = {{ model = "newtonian", viscosity_pa_s = 1.0e-3 }}
+regions = [{{ shape = "rectangle", x_min_m = 0.0, x_max_m = 5.0e-4, y_min_m = 0.0, y_max_m = 1.0e-3 }}]
+[[walls]]
+points_m = [[0.0, 0.0], [5.0e-4, 0.0]]
+solid_side = "right"
+[[walls]]
+points_m = [[0.0, 1.0e-3], [5.0e-4, 1.0e-3]]
+solid_side = "left"
+[periodic]
+x_min_m = 0.0
+x_max_m = 5.0e-4
+[output]
+times_s = []
+vtu = false
+surface = false
+"#
+    );
+    let (s, sim) = run_with(
+        Scene::from_toml_str(&text).unwrap(),
+        &scratch(&format!("pois-{mode}")),
+        true,
+    )
+    .unwrap();
+    assert_eq!(s.status, "completed");
+    assert_eq!(s.viscous_step, mode);
+    sim
+}
+
+#[test]
+fn implicit_and_explicit_viscosity_agree_where_both_are_stable() {
+    // at t = 0.1125 s the profile is half developed (u_max / 2.5e-5 m/s ~ 0.7): a transient,
+    // where the time integration matters
+    let u_max = 2.5e-5;
+    let ex = poiseuille("explicit", 0.1125);
+    let im = poiseuille("implicit", 0.1125);
+    let (pe, pi) = (&ex.particles, &im.particles);
+    assert_eq!(pe.n_fluid, pi.n_fluid);
+    let mut se = 0.0;
+    for i in 0..pe.n_fluid {
+        se += (pe.vel[i].x - pi.vel[i].x).powi(2);
+    }
+    let diff = (se / pe.n_fluid as f64).sqrt() / u_max;
+    eprintln!("implicit - explicit: L2 {diff:.2e} of u_max");
+    // same operator, same fixed dt = 2.5e-4 s (half the explicit limit 0.125 h^2 / nu = 5.3e-4 s);
+    // forward and backward Euler differ by O(dt^2) per step in the resolved modes, and the
+    // profile is smooth: 0.5 % of u_max bounds that with margin
+    assert!(diff < 5e-3, "implicit and explicit differ by {diff:.3e} of u_max");
+}
