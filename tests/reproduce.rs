@@ -22,8 +22,10 @@ fn quick_reproduce_writes_report_figures_and_tables() {
             assert!(report.contains(&name), "report shows {name}");
         }
     }
-    // two front figures, each as PNG and SVG
-    assert_eq!(r.figures.len(), 4);
+    // water: two front figures, each as PNG and SVG; mud: front and density error (PNG and
+    // SVG) and three particle panels (PNG)
+    assert_eq!(r.figures.len(), 4 + 4 + 3);
+    assert!(report.contains("Mud dam break"), "report has the mud dam break");
     let csv = std::fs::read_to_string(out.join("front_errors.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + r.front_errors.len());
     // no half-written file is left behind

@@ -9,6 +9,7 @@
 pub mod cases;
 pub mod data;
 pub mod front;
+pub mod mud;
 pub mod plot;
 pub mod reproduce;
 

@@ -172,3 +172,84 @@ where
     root.present().map_err(e)?;
     Ok(())
 }
+
+/// Viridis at five stops, linearly interpolated, for s in [0, 1].
+fn viridis(s: f64) -> RGBColor {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let s = s.clamp(0.0, 1.0) * 4.0;
+    let k = (s.floor() as usize).min(3);
+    let f = s - k as f64;
+    let (a, b) = (STOPS[k], STOPS[k + 1]);
+    let mix = |x: f64, y: f64| (x + (y - x) * f).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Particles as dots coloured by a value (viridis from `range.0` to `range.1`), axes in metres
+/// at equal scale, PNG only (a scatter of thousands of particles makes a heavy SVG).
+pub fn particle_chart(
+    stem: &Path,
+    title: &str,
+    particles: &[(f64, f64, f64)],
+    range: (f64, f64),
+    extent: ((f64, f64), (f64, f64)),
+) -> Result<PathBuf, CompareError> {
+    register_font();
+    let path = stem.with_extension("png");
+    let tmp = stem.with_extension("partial.png");
+    if let Some(dir) = stem.parent() {
+        std::fs::create_dir_all(dir).map_err(|e| CompareError::Plot {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
+    let ((x0, x1), (y0, y1)) = extent;
+    let width = 1200u32;
+    let plot_h = ((width as f64 - 120.0) * (y1 - y0) / (x1 - x0)).max(60.0) as u32;
+    let height = plot_h + 130;
+    let err = |e: String| CompareError::Plot {
+        path: path.display().to_string(),
+        message: e,
+    };
+    {
+        let root = BitMapBackend::new(&tmp, (width, height)).into_drawing_area();
+        let draw = || -> Result<(), String> {
+            root.fill(&WHITE).map_err(|x| x.to_string())?;
+            let mut chart = ChartBuilder::on(&root)
+                .caption(title, ("sans-serif", 24))
+                .margin(14)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|x| x.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc("x [m]")
+                .y_desc("y [m]")
+                .label_style(("sans-serif", 15))
+                .disable_mesh()
+                .draw()
+                .map_err(|x| x.to_string())?;
+            let span = (range.1 - range.0).max(1e-300);
+            chart
+                .draw_series(
+                    particles
+                        .iter()
+                        .map(|&(x, y, v)| Circle::new((x, y), 2, viridis((v - range.0) / span).filled())),
+                )
+                .map_err(|x| x.to_string())?;
+            let legend = format!("colour: {:.3e} (dark) to {:.3e} (yellow)", range.0, range.1);
+            root.draw(&Text::new(legend, (70, (height - 22) as i32), ("sans-serif", 16)))
+                .map_err(|x| x.to_string())?;
+            root.present().map_err(|x| x.to_string())
+        };
+        draw().map_err(err)?;
+    }
+    std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))?;
+    Ok(path)
+}

@@ -127,7 +127,7 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         env!("CARGO_PKG_VERSION")
     )
     .unwrap();
-    writeln!(md, "Scope today: the water cases of the ISPH core (tank at rest, two dam breaks). The mud dam break, the gate cases and the VOF references come with the mud-physics, OpenFOAM and comparison issues.\n").unwrap();
+    writeln!(md, "Scope today: the water cases of the ISPH core (tank at rest, two dam breaks) and the mud dam break of the paper (case 4a). The gate cases and the VOF references come with the OpenFOAM and comparison issues.\n").unwrap();
 
     // the tank at rest
     say(opts, "running hydrostatic.toml");
@@ -209,6 +209,16 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         front_errors.extend(errs.into_iter().map(|e| (name.clone(), e)));
         summaries.push(s);
     }
+
+    // the mud dam break, paper case 4a
+    say(opts, "running dambreak_mud.toml");
+    let scene = load_scene(&data, "dambreak_mud.toml", opts.quick)?;
+    let run_dir = opts.out.join("runs").join("dambreak_mud");
+    let (s, sim) = run_with(scene, &run_dir, opts.quiet)?;
+    let mud = crate::mud::report(&data, &run_dir, &figs, &s, &sim)?;
+    figures.extend(mud.figures);
+    md.push_str(&mud.markdown);
+    summaries.push(s);
 
     writeln!(md, "## Computational demand (cf. paper Table 2)\n").unwrap();
     writeln!(md, "| scene | fluid particles | steps | wall time [s] | mean Poisson iterations | threads |\n|---|---:|---:|---:|---:|---:|").unwrap();

@@ -4,7 +4,9 @@
 //!
 //! Module map: `kernel` (Eq. 10), `neighbours` (cell lists), `particles` (arrays and initial
 //! lattice), `boundary` (walls), `pressure` (projection; `pressure::poisson` assembles Eq. 15),
-//! `krylov` (CG, BiCGSTAB, preconditioners), `viscosity` (Eqs. 23-24), `shifting`, `timestep`,
+//! `krylov` (CG, BiCGSTAB, preconditioners), `rheology` (Eq. 27 and regularisations),
+//! `turbulence` (Smagorinsky, Eqs. 5-8), `viscosity` (the viscous stage: `operators` Eqs. 23-24
+//! and Morris, `implicit` backward Euler), `shifting`, `timestep`,
 //! `simulation` (one step), `run` (a whole run with outputs), `scene` (TOML scenes), `output`,
 //! `surface` (free-surface isoline), `diagnostics` (Eq. 28, front), `bench`.
 

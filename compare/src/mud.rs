@@ -1,0 +1,193 @@
+//! The mud dam break of the paper (case 4a): front against time with the inviscid Ritter bound
+//! (Fig. 3), Eq. (28) density error against time (Fig. 7), and the particles coloured by speed,
+//! pressure and the turbulence parameter at the end (Figs. 4-6).
+//!
+//! The experiment of Fig. 3 (Komatina & Jovanovic 1997) is not available in digitised form; a
+//! user who has it puts it in `data/experiments/dambreak_mud_front.csv` (columns `t_s`,
+//! `x_front_m`, `#` provenance lines first) and it is drawn and compared.
+
+use crate::data::Dataset;
+use crate::front::{interpolate, read_front};
+use crate::plot::{particle_chart, xy_chart, Series, Style, PALETTE};
+use crate::CompareError;
+use isph::run::Summary;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// The experiment file the harness looks for.
+pub const EXPERIMENT_FILE: &str = "dambreak_mud_front.csv";
+/// Ed of Eq. (28) the paper reports at the end of the run (Fig. 7 text).
+pub const PAPER_DENSITY_ERROR: f64 = 0.00065;
+/// Reservoir length and depth of case 4a [m].
+const L0: f64 = 0.5;
+const H0: f64 = 0.11;
+
+/// Inviscid Ritter front x_f = L0 + 2 sqrt(g H0) t [m], an upper bound while the negative wave
+/// has not reached the back wall (t < L0 / sqrt(g H0) = 0.48 s).
+pub fn ritter_front(t: f64) -> f64 {
+    L0 + 2.0 * (9.81 * H0).sqrt() * t
+}
+
+pub struct MudReport {
+    pub figures: Vec<PathBuf>,
+    pub markdown: String,
+}
+
+pub fn report(
+    data: &Path,
+    run_dir: &Path,
+    figs: &Path,
+    s: &Summary,
+    sim: &isph::Simulation,
+) -> Result<MudReport, CompareError> {
+    let front = read_front(run_dir)?;
+    let t_valid = L0 / (9.81 * H0).sqrt();
+    let mut series = vec![
+        Series {
+            label: "ISPH".into(),
+            points: front.clone(),
+            style: Style::Line,
+            color: PALETTE[0],
+        },
+        Series {
+            label: "Ritter (inviscid) bound, t < 0.48 s".into(),
+            points: (0..=48)
+                .map(|k| (k as f64 * 0.01, ritter_front(k as f64 * 0.01)))
+                .collect(),
+            style: Style::Line,
+            color: PALETTE[1],
+        },
+    ];
+    let mut md = String::new();
+    writeln!(md, "## Mud dam break, paper case 4a (`dambreak_mud.toml`)\n").unwrap();
+    writeln!(
+        md,
+        "Herschel-Bulkley mud of Table 1, {} fluid particles, dx = {:.4} m, {} steps of {} s, viscous step {}, {:.1} s wall (paper: 3,851 particles, 600 steps, 4,995 s CPU in 2012).\n",
+        s.fluid_particles, s.dx_m, s.steps, s.max_dt_s, s.viscous_step, s.wall_time_s
+    )
+    .unwrap();
+    let exp_path = data.join("experiments").join(EXPERIMENT_FILE);
+    let experiment = if exp_path.exists() {
+        let d = Dataset::read(&exp_path)?;
+        let pts: Vec<(f64, f64)> = d.rows.iter().map(|r| (r[0], r[1])).collect();
+        series.push(Series {
+            label: "experiment (data/experiments)".into(),
+            points: pts.clone(),
+            style: Style::Markers,
+            color: PALETTE[2],
+        });
+        Some(pts)
+    } else {
+        None
+    };
+    let mut figures = xy_chart(
+        &figs.join("front_dambreak_mud"),
+        "Mud dam break: front position (paper Fig. 3)",
+        "t [s]",
+        "x_front [m]",
+        &series,
+    )?;
+    writeln!(md, "![front](figures/front_dambreak_mud.png)\n").unwrap();
+    writeln!(
+        md,
+        "| t [s] | x_front ISPH [m] | Ritter bound [m] | below the bound |\n|---:|---:|---:|---|"
+    )
+    .unwrap();
+    for t in [0.1, 0.2, 0.3, 0.4, 0.5, 0.6] {
+        if let Some(x) = interpolate(&front, t) {
+            let bound = if t < t_valid {
+                format!("{:.3}", ritter_front(t))
+            } else {
+                "(not valid)".into()
+            };
+            let ok = if t < t_valid {
+                if x <= ritter_front(t) + 0.5 * s.dx_m {
+                    "yes"
+                } else {
+                    "NO"
+                }
+            } else {
+                ""
+            };
+            writeln!(md, "| {t:.1} | {x:.3} | {bound} | {ok} |").unwrap();
+        }
+    }
+    match &experiment {
+        Some(pts) => {
+            writeln!(md, "\nAgainst the experiment in `data/experiments/{EXPERIMENT_FILE}`:\n").unwrap();
+            writeln!(md, "| t [s] | experiment [m] | ISPH [m] | error |\n|---:|---:|---:|---:|").unwrap();
+            for &(t, x) in pts {
+                if let Some(xs) = interpolate(&front, t) {
+                    writeln!(md, "| {t:.3} | {x:.3} | {xs:.3} | {:+.1} % |", 100.0 * (xs - x) / x).unwrap();
+                }
+            }
+        }
+        None => writeln!(md, "\nThe experiment of the paper's Fig. 3 (Komatina & Jovanovic 1997) is not available in digitised form; put it in `data/experiments/{EXPERIMENT_FILE}` (columns `t_s`, `x_front_m`) and this report compares with it.").unwrap(),
+    }
+
+    let derr = Dataset::read(&run_dir.join("density_error.csv"))?;
+    let ed: Vec<(f64, f64)> = derr.rows.iter().map(|r| (r[0], 100.0 * r[1])).collect();
+    figures.extend(xy_chart(
+        &figs.join("density_error_dambreak_mud"),
+        "Mud dam break: density error of Eq. (28) (paper Fig. 7)",
+        "t [s]",
+        "Ed [%]",
+        &[
+            Series {
+                label: "ISPH, interior particles".into(),
+                points: ed.clone(),
+                style: Style::Line,
+                color: PALETTE[0],
+            },
+            Series {
+                label: "paper's final value 0.065 %".into(),
+                points: vec![
+                    (0.0, 100.0 * PAPER_DENSITY_ERROR),
+                    (s.t_reached_s, 100.0 * PAPER_DENSITY_ERROR),
+                ],
+                style: Style::Line,
+                color: PALETTE[1],
+            },
+        ],
+    )?);
+    writeln!(
+        md,
+        "\n![density error](figures/density_error_dambreak_mud.png)\n\nEd at the end: {:.3} % (paper 0.065 %); largest {:.3} %. Mass drift {:.1e}. Largest viscosity {:.0} Pa s: an explicit viscous step would need dt <= {:.2e} s.\n",
+        100.0 * s.final_density_error,
+        100.0 * s.max_density_error,
+        s.mass_drift,
+        s.max_viscosity_pa_s,
+        s.explicit_viscous_dt_limit_s.unwrap_or(f64::NAN)
+    )
+    .unwrap();
+
+    // particles at the end (paper Figs. 4-6 at 0.6 s)
+    let p = &sim.particles;
+    let nf = p.n_fluid;
+    let x_hi = p.pos[..nf].iter().map(|q| q.x).fold(0.0, f64::max) + 0.05;
+    let y_hi = p.pos[..nf].iter().map(|q| q.y).fold(0.0, f64::max) + 0.02;
+    let extent = ((0.0, x_hi), (0.0, y_hi));
+    let fields = sim.viscous_fields_now();
+    let mut panels: Vec<(&str, &str, Vec<f64>)> = vec![
+        ("speed", "speed [m/s]", p.vel[..nf].iter().map(|v| v.norm()).collect()),
+        ("pressure", "pressure [Pa]", p.pressure[..nf].to_vec()),
+    ];
+    if let Some(tp) = fields.as_ref().and_then(|f| f.turbulence_parameter()) {
+        panels.push(("turbulence", "turbulence parameter mu_t / mu (Eq. 8)", tp));
+    }
+    for (key, label, values) in panels {
+        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let pts: Vec<(f64, f64, f64)> = (0..nf).map(|i| (p.pos[i].x, p.pos[i].y, values[i])).collect();
+        let stem = figs.join(format!("{key}_dambreak_mud"));
+        figures.push(particle_chart(
+            &stem,
+            &format!("Mud dam break at t = {:.2} s: {label}", s.t_reached_s),
+            &pts,
+            (lo, hi),
+            extent,
+        )?);
+        writeln!(md, "![{key}](figures/{key}_dambreak_mud.png)\n").unwrap();
+    }
+    Ok(MudReport { figures, markdown: md })
+}
