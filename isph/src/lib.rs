@@ -26,6 +26,7 @@ pub mod run;
 pub mod scene;
 pub mod shifting;
 pub mod simulation;
+pub mod sparse;
 pub mod surface;
 pub mod timestep;
 pub mod turbulence;

@@ -14,13 +14,14 @@
 use crate::geometry::Vec2;
 use crate::neighbours::Neighbours;
 use crate::particles::Particles;
+use crate::sparse::{self, RowChunk};
 use rayon::prelude::*;
 use sprs::CsMat;
 
 const CHUNK: usize = 256;
 
-/// One chunk's rows: entry counts, columns, values, right-hand sides, symmetric so far.
-type ChunkRows = (Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>, bool);
+/// One chunk's rows, right-hand sides, symmetric so far.
+type ChunkRows = (RowChunk, Vec<f64>, bool);
 
 /// The missing part of a free-surface particle's support is filled with ghost air at P = 0 with
 /// twice the lattice coefficient: in the 1-D limit that puts P = 0 half a spacing beyond the
@@ -191,12 +192,10 @@ pub fn assemble(
         .into_par_iter()
         .map(|c| {
             let rows = c * CHUNK..((c + 1) * CHUNK).min(n);
-            let mut counts = Vec::with_capacity(rows.len());
-            let mut cols = Vec::with_capacity(rows.len() * 30);
-            let mut vals = Vec::with_capacity(rows.len() * 30);
+            let mut out = RowChunk::with_capacity(rows.len(), 30);
             let mut rhs = Vec::with_capacity(rows.len());
             let mut sym = true;
-            let mut entries: Vec<(u32, f64)> = Vec::with_capacity(96);
+            let mut entries: Vec<(usize, f64)> = Vec::with_capacity(96);
             for r in rows {
                 let i = particle[r] as usize;
                 let rho_i = p.density[i];
@@ -215,7 +214,7 @@ pub fn assemble(
                     diag += c_ij;
                     if j < nf {
                         if row_of[j] != u32::MAX {
-                            entries.push((row_of[j], -c_ij));
+                            entries.push((row_of[j] as usize, -c_ij));
                         }
                     } else {
                         let k = j - nf;
@@ -224,7 +223,7 @@ pub fn assemble(
                         for qq in nb.range(j) {
                             let f = nb.j[qq] as usize;
                             if row_of[f] != u32::MAX && nb.w[qq] != 0.0 {
-                                entries.push((row_of[f], -c_ij * nb.w[qq] * s));
+                                entries.push((row_of[f] as usize, -c_ij * nb.w[qq] * s));
                                 sym = false;
                             }
                         }
@@ -235,40 +234,22 @@ pub fn assemble(
                         diag += AIR_FACTOR * (full - diag).max(0.0);
                     }
                 }
-                entries.push((r as u32, diag));
-                entries.sort_unstable_by_key(|e| e.0);
-                let before = cols.len();
-                for &(col, v) in entries.iter() {
-                    if cols.len() > before && *cols.last().unwrap() == col as usize {
-                        *vals.last_mut().unwrap() += v;
-                    } else {
-                        cols.push(col as usize);
-                        vals.push(v);
-                    }
-                }
-                counts.push(cols.len() - before);
+                entries.push((r, diag));
+                out.push_row(&mut entries);
                 rhs.push(b);
             }
-            (counts, cols, vals, rhs, sym)
+            (out, rhs, sym)
         })
         .collect();
-    let nnz: usize = chunks.iter().map(|c| c.1.len()).sum();
-    let mut indptr = Vec::with_capacity(n + 1);
-    let mut indices = Vec::with_capacity(nnz);
-    let mut data = Vec::with_capacity(nnz);
     let mut rhs = Vec::with_capacity(n);
     let mut symmetric = true;
-    indptr.push(0);
-    for (counts, cols, vals, b, sym) in chunks {
-        for c in counts {
-            indptr.push(indptr.last().unwrap() + c);
-        }
-        indices.extend(cols);
-        data.extend(vals);
+    let mut rows = Vec::with_capacity(chunks.len());
+    for (c, b, sym) in chunks {
+        rows.push(c);
         rhs.extend(b);
         symmetric &= sym;
     }
-    let matrix = CsMat::new((n, n), indptr, indices, data);
+    let matrix = sparse::join(n, rows);
     PoissonSystem {
         matrix,
         rhs,

@@ -15,6 +15,7 @@ use crate::geometry::Vec2;
 use crate::krylov::{self, Ilu0, Preconditioner, SolveReport};
 use crate::neighbours::Neighbours;
 use crate::particles::Particles;
+use crate::sparse::{self, RowChunk};
 use rayon::prelude::*;
 use sprs::CsMat;
 
@@ -43,16 +44,12 @@ pub fn assemble(
     let nf = p.n_fluid;
     let m = p.mass;
     let eta2 = eta * eta;
-    type Chunk = (Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>, Vec<f64>);
-    let chunks: Vec<Chunk> = (0..nf.div_ceil(CHUNK))
+    let chunks: Vec<(RowChunk, Vec<Vec2>)> = (0..nf.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
             let rows = c * CHUNK..((c + 1) * CHUNK).min(nf);
-            let mut counts = Vec::with_capacity(rows.len());
-            let mut cols = Vec::with_capacity(rows.len() * 24);
-            let mut vals = Vec::with_capacity(rows.len() * 24);
-            let mut bx = Vec::with_capacity(rows.len());
-            let mut by = Vec::with_capacity(rows.len());
+            let mut out = RowChunk::with_capacity(rows.len(), 24);
+            let mut rhs = Vec::with_capacity(rows.len());
             let mut entries: Vec<(usize, f64)> = Vec::with_capacity(64);
             for i in rows {
                 entries.clear();
@@ -75,40 +72,21 @@ pub fn assemble(
                     }
                 }
                 entries.push((i, diag));
-                entries.sort_unstable_by_key(|e| e.0);
-                let before = cols.len();
-                for &(col, val) in entries.iter() {
-                    if cols.len() > before && *cols.last().unwrap() == col {
-                        *vals.last_mut().unwrap() += val;
-                    } else {
-                        cols.push(col);
-                        vals.push(val);
-                    }
-                }
-                counts.push(cols.len() - before);
-                bx.push(b.x);
-                by.push(b.y);
+                out.push_row(&mut entries);
+                rhs.push(b);
             }
-            (counts, cols, vals, bx, by)
+            (out, rhs)
         })
         .collect();
-    let nnz: usize = chunks.iter().map(|c| c.1.len()).sum();
-    let mut indptr = Vec::with_capacity(nf + 1);
-    let mut indices = Vec::with_capacity(nnz);
-    let mut data = Vec::with_capacity(nnz);
     let (mut rhs_x, mut rhs_y) = (Vec::with_capacity(nf), Vec::with_capacity(nf));
-    indptr.push(0);
-    for (counts, cols, vals, bx, by) in chunks {
-        for c in counts {
-            indptr.push(indptr.last().unwrap() + c);
-        }
-        indices.extend(cols);
-        data.extend(vals);
-        rhs_x.extend(bx);
-        rhs_y.extend(by);
+    let mut rows = Vec::with_capacity(chunks.len());
+    for (c, b) in chunks {
+        rows.push(c);
+        rhs_x.extend(b.iter().map(|v| v.x));
+        rhs_y.extend(b.iter().map(|v| v.y));
     }
     ViscousSystem {
-        matrix: CsMat::new((nf, nf), indptr, indices, data),
+        matrix: sparse::join(nf, rows),
         rhs_x,
         rhs_y,
     }

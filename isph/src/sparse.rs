@@ -1,0 +1,77 @@
+//! Building `sprs` CSR matrices row by row in parallel chunks, as the Poisson (Eq. 15) and the
+//! implicit viscous systems do: each chunk collects its rows in order, and the chunks are joined
+//! in order, so the matrix is the same for any number of threads.
+
+use sprs::CsMat;
+
+/// Consecutive rows of a CSR matrix.
+#[derive(Debug, Default)]
+pub struct RowChunk {
+    counts: Vec<usize>,
+    cols: Vec<usize>,
+    vals: Vec<f64>,
+}
+
+impl RowChunk {
+    pub fn with_capacity(rows: usize, per_row: usize) -> Self {
+        Self {
+            counts: Vec::with_capacity(rows),
+            cols: Vec::with_capacity(rows * per_row),
+            vals: Vec::with_capacity(rows * per_row),
+        }
+    }
+
+    /// Appends one row from (column, value) entries in any order; entries of the same column
+    /// are summed. `entries` is sorted in place.
+    pub fn push_row(&mut self, entries: &mut [(usize, f64)]) {
+        entries.sort_unstable_by_key(|e| e.0);
+        let before = self.cols.len();
+        for &(col, v) in entries.iter() {
+            if self.cols.len() > before && *self.cols.last().unwrap() == col {
+                *self.vals.last_mut().unwrap() += v;
+            } else {
+                self.cols.push(col);
+                self.vals.push(v);
+            }
+        }
+        self.counts.push(self.cols.len() - before);
+    }
+}
+
+/// Joins chunks, in order, into an n_rows x n_cols CSR matrix.
+pub fn join(n_cols: usize, chunks: Vec<RowChunk>) -> CsMat<f64> {
+    let n_rows: usize = chunks.iter().map(|c| c.counts.len()).sum();
+    let nnz: usize = chunks.iter().map(|c| c.cols.len()).sum();
+    let mut indptr = Vec::with_capacity(n_rows + 1);
+    let mut indices = Vec::with_capacity(nnz);
+    let mut data = Vec::with_capacity(nnz);
+    indptr.push(0);
+    for c in chunks {
+        for k in c.counts {
+            indptr.push(indptr.last().unwrap() + k);
+        }
+        indices.extend(c.cols);
+        data.extend(c.vals);
+    }
+    CsMat::new((n_rows, n_cols), indptr, indices, data)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_merge_duplicates_and_chunks_join_in_order() {
+        let mut a = RowChunk::default();
+        a.push_row(&mut [(2, 1.0), (0, 2.0), (2, 0.5)]);
+        let mut b = RowChunk::default();
+        b.push_row(&mut [(1, 3.0)]);
+        b.push_row(&mut []);
+        let m = join(3, vec![a, b]);
+        assert_eq!(m.rows(), 3);
+        assert_eq!(m.get(0, 0), Some(&2.0));
+        assert_eq!(m.get(0, 2), Some(&1.5));
+        assert_eq!(m.get(1, 1), Some(&3.0));
+        assert_eq!(m.nnz(), 3);
+    }
+}
