@@ -258,6 +258,7 @@ impl Simulation {
         let (vstar, viscous_solve, nu_max) = match (self.viscous.as_ref(), nb_t.as_ref()) {
             (Some(model), Some(nb)) => {
                 let st = model.step(&self.particles, nb, &self.walls, &self.wall_free_slip, g, dt);
+                self.times.viscous_solve_s += st.solve_s;
                 let nu = st.fields.max_fluid_viscosity() / self.particles.rho0;
                 (st.vstar, st.solve, nu)
             }
@@ -268,23 +269,11 @@ impl Simulation {
             }
         };
         let elapsed = t.elapsed().as_secs_f64();
+        // a non-finite implicit solution is caught with its particle by `check_state`
         if self.viscous.is_some() {
             self.times.viscosity_s += elapsed;
-            if viscous_solve.is_some() {
-                self.times.viscous_solve_s += elapsed;
-            }
         } else {
             self.times.update_s += elapsed;
-        }
-        if let Some(rep) = viscous_solve {
-            if !rep.relative_residual.is_finite() {
-                return Err(SimError::NonFinite {
-                    step: self.steps + 1,
-                    time_s: self.time,
-                    particle: 0,
-                    quantity: "implicit viscous residual",
-                });
-            }
         }
         let t = Instant::now();
         let p = &self.particles;
@@ -373,7 +362,7 @@ impl Simulation {
             );
             let mut r: Vec<Vec2> = (0..nf).map(|i| self.particles.pos[i] + ds[i]).collect();
             let vv = crate::viscosity::viscous_velocities(&self.particles, &nb1, &self.wall_free_slip);
-            let grads = crate::viscosity::velocity_gradients(&self.particles, &nb1, &vv);
+            let grads = crate::viscosity::velocity_gradients(&self.particles, &nb1, &vv, nf);
             let mut v: Vec<Vec2> = (0..nf).map(|i| self.particles.vel[i] + grads[i] * ds[i]).collect();
             self.enforce_boundaries(&mut r, &mut v);
             self.check_state(&r, &v)?;

@@ -51,7 +51,8 @@ pub struct ViscousFields {
     pub mu_app: Vec<f64>,
     /// Eddy viscosity of every fluid particle [Pa s], when the scene has turbulence.
     pub mu_t: Option<Vec<f64>>,
-    /// Shear rate of every fluid particle, Eq. (26) [1/s].
+    /// Shear rate of every fluid particle, Eq. (26) [1/s]; empty when the step needs none (a
+    /// Newtonian fluid without LES under the Morris operator).
     pub shear_rate: Vec<f64>,
     /// Viscosity of every pair of the fluid rows of the neighbour list (the Morris operator's)
     /// [Pa s]; empty for the Eq. (23) operator.
@@ -81,6 +82,8 @@ pub struct ViscousStep {
     pub vstar: Vec<Vec2>,
     /// The implicit solve, if any.
     pub solve: Option<SolveReport>,
+    /// Seconds spent assembling and solving the implicit system (0 when explicit).
+    pub solve_s: f64,
     pub fields: ViscousFields,
 }
 
@@ -106,7 +109,19 @@ impl ViscousModel {
         })
     }
 
-    /// Viscosity fields for the velocities `v` (walls mirrored) and gradients `grads`.
+    /// Which particles' velocity gradients the step needs: none for a Newtonian fluid without
+    /// LES under the Morris operator (its viscosity is a constant), all for Eq. (23), else the fluid.
+    fn gradient_rows(&self, p: &Particles) -> usize {
+        match self.operator {
+            ViscousOperator::StressDivergence => p.len(),
+            ViscousOperator::Morris if matches!(self.law, Law::Newtonian { .. }) && self.turbulence.is_none() => 0,
+            ViscousOperator::Morris => p.n_fluid,
+        }
+    }
+
+    /// Viscosity fields for the velocities `v` (walls mirrored) and the gradients `grads` of the
+    /// fluid particles (and walls, for Eq. 23); without gradients the law is taken at rest,
+    /// which `gradient_rows` allows only for a Newtonian fluid.
     pub fn fields(
         &self,
         p: &Particles,
@@ -116,8 +131,16 @@ impl ViscousModel {
         walls: &Walls,
     ) -> ViscousFields {
         let nf = p.n_fluid;
-        let shear: Vec<f64> = grads[..nf].par_iter().map(shear_rate).collect();
-        let mu_app: Vec<f64> = shear.par_iter().map(|g| self.law.apparent_viscosity(*g)).collect();
+        let shear: Vec<f64> = if grads.is_empty() {
+            Vec::new()
+        } else {
+            grads[..nf].par_iter().map(shear_rate).collect()
+        };
+        let mu_app: Vec<f64> = if shear.is_empty() {
+            vec![self.law.rest_viscosity(); nf]
+        } else {
+            shear.par_iter().map(|g| self.law.apparent_viscosity(*g)).collect()
+        };
         let mu_t = self.turbulence.map(|model| {
             let has_walls = !walls.shapes.is_empty();
             (0..nf)
@@ -198,7 +221,7 @@ impl ViscousModel {
     /// Fields at the present state for output (neighbours at the present positions).
     pub fn fields_now(&self, p: &Particles, nb: &Neighbours, walls: &Walls, free_slip: &[bool]) -> ViscousFields {
         let v = viscous_velocities(p, nb, free_slip);
-        let grads = velocity_gradients(p, nb, &v);
+        let grads = velocity_gradients(p, nb, &v, self.gradient_rows(p).max(p.n_fluid));
         self.fields(p, nb, &v, &grads, walls)
     }
 
@@ -215,15 +238,17 @@ impl ViscousModel {
     ) -> ViscousStep {
         let nf = p.n_fluid;
         let v = viscous_velocities(p, nb, free_slip);
-        let grads = velocity_gradients(p, nb, &v);
+        let grads = velocity_gradients(p, nb, &v, self.gradient_rows(p));
         let fields = self.fields(p, nb, &v, &grads, walls);
         let start: Vec<Vec2> = p.vel[..nf].par_iter().map(|v| v + g * dt).collect();
         if self.implicit {
+            let t = std::time::Instant::now();
             let sys = implicit::assemble(p, nb, &v, &fields.pair_mu, self.eta_m, dt, &start);
             let (vstar, rep) = implicit::solve(&sys, &start, self.tolerance, self.max_iterations);
             return ViscousStep {
                 vstar,
                 solve: Some(rep),
+                solve_s: t.elapsed().as_secs_f64(),
                 fields,
             };
         }
@@ -235,6 +260,7 @@ impl ViscousModel {
         ViscousStep {
             vstar,
             solve: None,
+            solve_s: 0.0,
             fields,
         }
     }

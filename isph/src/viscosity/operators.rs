@@ -46,10 +46,11 @@ pub fn viscous_velocities(p: &Particles, nb: &Neighbours, free_slip: &[bool]) ->
     v
 }
 
-/// Velocity gradient tensor G_ab = d v_a / d x_b of every particle, Eq. (24).
-pub fn velocity_gradients(p: &Particles, nb: &Neighbours, v: &[Vec2]) -> Vec<Matrix2<f64>> {
+/// Velocity gradient tensor G_ab = d v_a / d x_b, Eq. (24), of particles `0..rows`: `p.n_fluid`
+/// for the fluid, `p.len()` to include the walls (which only Eq. 23 needs).
+pub fn velocity_gradients(p: &Particles, nb: &Neighbours, v: &[Vec2], rows: usize) -> Vec<Matrix2<f64>> {
     let m = p.mass;
-    (0..p.len())
+    (0..rows)
         .into_par_iter()
         .map(|i| {
             let mut g = Matrix2::zeros();
