@@ -589,15 +589,20 @@ impl Scene {
                 finite_pos("numerics.time_step.dt_max_s", dt_max_s)?;
             }
         }
+        // tolerance and iteration cap of a Krylov solve
+        let check_solver = |table: &str, tolerance: f64, max_iterations: usize| -> Result<(), SceneError> {
+            in_range(&format!("{table}.tolerance"), tolerance, 1e-14, 1e-2)?;
+            if max_iterations == 0 || max_iterations > 1_000_000 {
+                return Err(invalid(
+                    &format!("{table}.max_iterations"),
+                    max_iterations,
+                    "an integer in [1, 1000000]",
+                ));
+            }
+            Ok(())
+        };
         let p = &n.pressure;
-        in_range("numerics.pressure.tolerance", p.tolerance, 1e-14, 1e-2)?;
-        if p.max_iterations == 0 || p.max_iterations > 1_000_000 {
-            return Err(invalid(
-                "numerics.pressure.max_iterations",
-                p.max_iterations,
-                "an integer in [1, 1000000]",
-            ));
-        }
+        check_solver("numerics.pressure", p.tolerance, p.max_iterations)?;
         in_range("numerics.pressure.eta_over_h", p.eta_over_h, 1e-3, 1.0)?;
         in_range("numerics.pressure.density_relaxation", p.density_relaxation, 0.0, 1.0)?;
         in_range(
@@ -683,15 +688,7 @@ impl Scene {
                 check_reg(regularisation)?;
             }
         }
-        let v = &n.viscosity;
-        in_range("numerics.viscosity.tolerance", v.tolerance, 1e-14, 1e-2)?;
-        if v.max_iterations == 0 || v.max_iterations > 1_000_000 {
-            return Err(invalid(
-                "numerics.viscosity.max_iterations",
-                v.max_iterations,
-                "an integer in [1, 1000000]",
-            ));
-        }
+        check_solver("numerics.viscosity", n.viscosity.tolerance, n.viscosity.max_iterations)?;
         if self.viscosity_mode() == ViscosityMode::Implicit && self.fluid.viscous_operator != ViscousOperator::Morris {
             return Err(invalid(
                 "fluid.viscous_operator",
