@@ -55,3 +55,39 @@ pub fn assert_sane(s: &Summary, sim: &Simulation, x0: f64, x1: f64, y0: f64) {
         );
     }
 }
+
+/// Start-up plane Poiseuille flow with the parameters of Morris, Fox & Zhu (1997): plates at
+/// y = 0 and L = 1 mm, periodic over 0.5 mm, water (nu = 1e-6 m^2/s) driven by a body force of
+/// 2e-4 m/s^2, dx = L/20. `numerics` and `fluid` are extra TOML lines of those tables; the time
+/// step goes in `numerics`.
+pub fn newtonian_channel(name: &str, t_end: f64, numerics: &str, fluid: &str) -> Scene {
+    let text = format!(
+        r#"
+name = "{name}"
+gravity_m_s2 = [2.0e-4, 0.0]
+[numerics]
+dx_m = 5.0e-5
+t_end_s = {t_end}
+{numerics}
+[fluid]
+density_kg_m3 = 1000.0
+rheology = {{ model = "newtonian", viscosity_pa_s = 1.0e-3 }}
+{fluid}
+regions = [{{ shape = "rectangle", x_min_m = 0.0, x_max_m = 5.0e-4, y_min_m = 0.0, y_max_m = 1.0e-3 }}]
+[[walls]]
+points_m = [[0.0, 0.0], [5.0e-4, 0.0]]
+solid_side = "right"
+[[walls]]
+points_m = [[0.0, 1.0e-3], [5.0e-4, 1.0e-3]]
+solid_side = "left"
+[periodic]
+x_min_m = 0.0
+x_max_m = 5.0e-4
+[output]
+times_s = []
+vtu = false
+surface = false
+"#
+    );
+    Scene::from_toml_str(&text).expect("the channel scene is valid")
+}

@@ -2,16 +2,12 @@
 //! and implicit against explicit viscosity (issue 3).
 
 use compare::front::read_front;
-use e2e::{assert_sane, data, scratch};
+use compare::mud::ritter_front as ritter;
+use e2e::{assert_sane, data, newtonian_channel, scratch};
 use isph::rheology::Regularisation;
 use isph::run::{apply_overrides, run_with, RunOptions};
 use isph::scene::Rheology;
 use isph::Scene;
-
-/// Inviscid Ritter front of a dam of depth 0.11 m whose front starts at x = 0.5 m [m].
-fn ritter(t: f64) -> f64 {
-    0.5 + 2.0 * (9.81f64 * 0.11).sqrt() * t
-}
 
 #[test]
 fn implicit_mud_dam_break_is_stable_at_the_paper_dt_and_slower_than_ritter() {
@@ -89,40 +85,13 @@ fn a_scene_without_turbulence_writes_no_turbulence_field() {
 
 /// Newtonian start-up Poiseuille flow (Morris et al. 1997 parameters) in both viscous modes.
 fn poiseuille(mode: &str, t_end: f64) -> isph::Simulation {
-    let text = format!(
-        r#"
-name = "poiseuille_{mode}"
-gravity_m_s2 = [2.0e-4, 0.0]
-[numerics]
-dx_m = 5.0e-5
-t_end_s = {t_end}
-time_step = {{ mode = "fixed", dt_s = 2.5e-4 }}
-viscosity = {{ mode = "{mode}" }}
-[fluid]
-density_kg_m3 = 1000.0
-rheology = {{ model = "newtonian", viscosity_pa_s = 1.0e-3 }}
-regions = [{{ shape = "rectangle", x_min_m = 0.0, x_max_m = 5.0e-4, y_min_m = 0.0, y_max_m = 1.0e-3 }}]
-[[walls]]
-points_m = [[0.0, 0.0], [5.0e-4, 0.0]]
-solid_side = "right"
-[[walls]]
-points_m = [[0.0, 1.0e-3], [5.0e-4, 1.0e-3]]
-solid_side = "left"
-[periodic]
-x_min_m = 0.0
-x_max_m = 5.0e-4
-[output]
-times_s = []
-vtu = false
-surface = false
-"#
+    let scene = newtonian_channel(
+        &format!("poiseuille_{mode}"),
+        t_end,
+        &format!("time_step = {{ mode = \"fixed\", dt_s = 2.5e-4 }}\nviscosity = {{ mode = \"{mode}\" }}"),
+        "",
     );
-    let (s, sim) = run_with(
-        Scene::from_toml_str(&text).unwrap(),
-        &scratch(&format!("pois-{mode}")),
-        true,
-    )
-    .unwrap();
+    let (s, sim) = run_with(scene, &scratch(&format!("pois-{mode}")), true).unwrap();
     assert_eq!(s.status, "completed");
     assert_eq!(s.viscous_step, mode);
     sim

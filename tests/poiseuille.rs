@@ -3,10 +3,10 @@
 //! J. Comput. Phys. 136, Eq. 21), with their parameters: plates 1 mm apart, nu = 1e-6 m^2/s,
 //! F = 2e-4 m/s^2, so u_max = F L^2 / (8 nu) = 2.5e-5 m/s and the flow settles in L^2/nu = 1 s.
 
-use e2e::scratch;
+use e2e::{newtonian_channel, scratch};
 use isph::run::run_with;
-use isph::Scene;
 
+// the parameters of `e2e::newtonian_channel`
 const L: f64 = 1e-3;
 const NU: f64 = 1e-6;
 const F: f64 = 2e-4;
@@ -25,35 +25,12 @@ fn exact(y: f64, t: f64) -> f64 {
 }
 
 fn run_to(t_end: f64, operator: &str) -> isph::Simulation {
-    let text = format!(
-        r#"
-name = "poiseuille_startup"
-gravity_m_s2 = [{F}, 0.0]
-[numerics]
-dx_m = 5.0e-5
-t_end_s = {t_end}
-time_step = {{ mode = "adaptive", dt_max_s = 1.0e-3 }}
-[fluid]
-density_kg_m3 = 1000.0
-rheology = {{ model = "newtonian", viscosity_pa_s = 1.0e-3 }}
-viscous_operator = "{operator}"
-regions = [{{ shape = "rectangle", x_min_m = 0.0, x_max_m = 5.0e-4, y_min_m = 0.0, y_max_m = {L} }}]
-[[walls]]
-points_m = [[0.0, 0.0], [5.0e-4, 0.0]]
-solid_side = "right"
-[[walls]]
-points_m = [[0.0, {L}], [5.0e-4, {L}]]
-solid_side = "left"
-[periodic]
-x_min_m = 0.0
-x_max_m = 5.0e-4
-[output]
-times_s = []
-vtu = false
-surface = false
-"#
+    let scene = newtonian_channel(
+        "poiseuille_startup",
+        t_end,
+        r#"time_step = { mode = "adaptive", dt_max_s = 1.0e-3 }"#,
+        &format!("viscous_operator = \"{operator}\""),
     );
-    let scene = Scene::from_toml_str(&text).unwrap();
     let (s, sim) = run_with(scene, &scratch(&format!("poiseuille{operator}{t_end}")), true).unwrap();
     assert_eq!(s.status, "completed");
     assert_eq!(s.mass_drift, 0.0);

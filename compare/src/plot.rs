@@ -16,6 +16,17 @@ fn register_font() {
     });
 }
 
+/// Creates the directory a figure goes in.
+fn create_parent(stem: &Path) -> Result<(), CompareError> {
+    match stem.parent() {
+        Some(dir) => std::fs::create_dir_all(dir).map_err(|e| CompareError::Plot {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        }),
+        None => Ok(()),
+    }
+}
+
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy)]
 pub enum Style {
@@ -74,12 +85,7 @@ pub fn xy_chart(
     let xr = (lo.0 - px)..(hi.0 + px);
     let yr = (lo.1 - py)..(hi.1 + py);
     let mut written = Vec::new();
-    if let Some(dir) = stem.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| CompareError::Plot {
-            path: dir.display().to_string(),
-            message: e.to_string(),
-        })?;
-    }
+    create_parent(stem)?;
     for ext in ["png", "svg"] {
         let path = stem.with_extension(ext);
         let tmp = stem.with_extension(format!("partial.{ext}"));
@@ -202,12 +208,7 @@ pub fn particle_chart(
     register_font();
     let path = stem.with_extension("png");
     let tmp = stem.with_extension("partial.png");
-    if let Some(dir) = stem.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| CompareError::Plot {
-            path: dir.display().to_string(),
-            message: e.to_string(),
-        })?;
-    }
+    create_parent(stem)?;
     let ((x0, x1), (y0, y1)) = extent;
     let width = 1200u32;
     let plot_h = ((width as f64 - 120.0) * (y1 - y0) / (x1 - x0)).max(60.0) as u32;
