@@ -82,8 +82,10 @@ pub fn isolines(
     contour(&c, &masked, nx, ny, 0.5, node)
 }
 
-/// Marching squares on a node grid; returns chained polylines.
-fn contour(
+/// Marching squares on a node grid: the `level` isolines of `c` (node values, x fastest, `nx` by
+/// `ny`), skipping squares with a masked corner; `node(i, j)` gives a node's position, so the grid
+/// may be a non-uniform tensor grid. Returns chained polylines. The VOF sampling uses it too.
+pub fn contour(
     c: &[f64],
     masked: &[bool],
     nx: usize,
