@@ -1,8 +1,52 @@
-//! `openfoam_cases`: will generate, run and sample OpenFOAM interFoam cases from isph scene
-//! files (issue 4). Today it only locates an OpenFOAM installation, which the harness uses to
-//! say whether a live VOF reference is possible.
+//! `openfoam_cases`: OpenFOAM interFoam (VOF, mud + air) cases generated from isph scene files,
+//! run and sampled into the same files the `isph` command writes, so that both solvers answer
+//! the same question and are compared like for like.
+//!
+//! - [`layout`]: the 2-D multi-block mesh of a scene (tank, plates);
+//! - [`case`]: the case dictionaries (OpenFOAM 1912, Debian's `openfoam` package);
+//! - [`run`]: blockMesh, checkMesh, interFoam (serial or decomposePar + mpirun), logs;
+//! - [`sample`]: the alpha = 0.5 isoline, the front, `summary.json`.
+//!
+//! Only a scene with a `[vof]` table has a VOF case.
 
-use std::path::PathBuf;
+pub mod case;
+pub mod layout;
+pub mod run;
+pub mod sample;
+
+use std::path::{Path, PathBuf};
+
+/// Why a case could not be written, run or sampled.
+#[derive(Debug, thiserror::Error)]
+pub enum CaseError {
+    #[error(transparent)]
+    Scene(#[from] isph::scene::SceneError),
+    #[error("scene '{0}' asks for no VOF reference: it has no [vof] table (add one with at least cell_m)")]
+    NoVof(String),
+    #[error("{field}: {why}")]
+    Unsupported { field: String, why: String },
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("cannot write {0}")]
+    Write(String),
+    #[error(
+        "OpenFOAM's '{0}' is not on PATH; install OpenFOAM 1912 (Debian: apt-get install -y openfoam)"
+    )]
+    Missing(String),
+    #[error("{utility} failed; {log}:\n{lines}")]
+    Failed { utility: String, log: PathBuf, lines: String },
+    #[error("sampling: {0}")]
+    Sample(String),
+}
+
+impl CaseError {
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+        CaseError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
 
 /// An OpenFOAM installation found on PATH.
 #[derive(Debug, Clone)]

@@ -1,0 +1,95 @@
+//! `openfoam_cases write|run`: the interFoam case of an isph scene.
+
+use clap::{Parser, Subcommand};
+use isph::scene::Scene;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(version, about = "Generates, runs and samples OpenFOAM interFoam cases from isph scene files")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Writes a complete interFoam case for the scene.
+    Write {
+        scene: PathBuf,
+        /// Case directory to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Cell size [m]; default the scene's vof.cell_m.
+        #[arg(long)]
+        cell: Option<f64>,
+        /// Processes the case is decomposed for.
+        #[arg(long, default_value_t = 1)]
+        np: usize,
+    },
+    /// Writes the case into <out>/case, runs it and writes surface/, front.csv and summary.json
+    /// into <out>, as the isph command does.
+    Run {
+        scene: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        /// Cell size [m]; default the scene's vof.cell_m.
+        #[arg(long)]
+        cell: Option<f64>,
+        /// MPI processes (decomposePar + mpirun when > 1).
+        #[arg(long, default_value_t = 1)]
+        np: usize,
+    },
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
+    let (scene_path, out, cell, np, live) = match cli.cmd {
+        Cmd::Write { scene, out, cell, np } => (scene, out, cell, np, false),
+        Cmd::Run { scene, out, cell, np } => (scene, out, cell, np, true),
+    };
+    if np == 0 {
+        return Err(openfoam_cases::CaseError::Unsupported {
+            field: "--np".into(),
+            why: "0 processes; give 1 or more".into(),
+        });
+    }
+    let scene = Scene::from_file(&scene_path)?;
+    let vof = scene
+        .vof
+        .as_ref()
+        .ok_or_else(|| openfoam_cases::CaseError::NoVof(scene.name.clone()))?;
+    let cell = cell.unwrap_or(vof.cell_m);
+    if live {
+        let s = openfoam_cases::run::run(&scene, &out, cell, np)?;
+        eprintln!(
+            "{}: {} cells, {} steps to t = {} s, interFoam {:.1} s, total {:.1} s wall; results in {}",
+            s.scene,
+            s.cells,
+            s.time_steps,
+            s.end_time_s,
+            s.execution_time_s,
+            s.wall_time_s,
+            out.display()
+        );
+    } else {
+        let info = openfoam_cases::case::write_case(&scene, cell, &out, np)?;
+        eprintln!(
+            "{}: case with {} cells written to {} (write interval {} s)",
+            scene.name,
+            info.layout.n_cells(),
+            out.display(),
+            info.write_interval_s
+        );
+    }
+    Ok(())
+}

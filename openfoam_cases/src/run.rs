@@ -1,0 +1,213 @@
+//! Runs a generated case through OpenFOAM's utilities and extracts the isph-format results.
+//!
+//! Sequence: blockMesh, checkMesh, then interFoam (serial) or decomposePar, `mpirun -np N
+//! interFoam -parallel` and reconstructPar. Every utility writes `log.<utility>` in the case; a
+//! utility that fails (non-zero exit or a FOAM FATAL message) stops the run with the failing log
+//! lines quoted. interFoam's progress is printed to stderr every 10 s.
+
+use crate::case::{write_case, CaseInfo};
+use crate::sample;
+use crate::CaseError;
+use isph::output;
+use isph::scene::Scene;
+use serde::Serialize;
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// `summary.json` of a VOF run.
+#[derive(Debug, Serialize)]
+pub struct VofSummary {
+    pub scene: String,
+    pub solver: String,
+    pub openfoam_version: String,
+    pub cells: usize,
+    pub cell_m: f64,
+    pub processes: usize,
+    pub time_steps: usize,
+    pub end_time_s: f64,
+    /// interFoam's own ExecutionTime (CPU s of the master process).
+    pub execution_time_s: f64,
+    /// Wall time of the whole run, meshing and sampling included [s].
+    pub wall_time_s: f64,
+    pub viscosity_model: String,
+    pub nu0_m2_s: Option<f64>,
+    pub final_front_m: f64,
+    pub status: String,
+}
+
+/// Environment the Debian package needs: its project directory, and mpirun as root.
+fn command(program: &str) -> Command {
+    let mut c = Command::new(program);
+    c.env("WM_PROJECT_DIR", "/usr/share/openfoam")
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("OMPI_MCA_btl_vader_single_copy_mechanism", "none");
+    c
+}
+
+/// Runs `program args` in `case`, writing `log.<name>`; on failure quotes the log.
+pub fn utility(case: &Path, name: &str, program: &str, args: &[&str], progress: Option<f64>) -> Result<String, CaseError> {
+    let log_path = case.join(format!("log.{name}"));
+    let log = std::fs::File::create(&log_path).map_err(|e| CaseError::io(&log_path, e))?;
+    let err = log.try_clone().map_err(|e| CaseError::io(&log_path, e))?;
+    let mut child = command(program)
+        .args(args)
+        .current_dir(case)
+        .stdin(Stdio::null())
+        .stdout(log)
+        .stderr(err)
+        .spawn()
+        .map_err(|e| {
+            if e.kind() == std::io::ErrorKind::NotFound {
+                CaseError::Missing(program.to_string())
+            } else {
+                CaseError::io(Path::new(program), e)
+            }
+        })?;
+    let start = Instant::now();
+    let mut next = Duration::from_secs(10);
+    let status = loop {
+        if let Some(s) = child.try_wait().map_err(|e| CaseError::io(Path::new(program), e))? {
+            break s;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+        if let Some(t_end) = progress {
+            if start.elapsed() >= next {
+                next += Duration::from_secs(10);
+                let text = std::fs::read_to_string(&log_path).unwrap_or_default();
+                if let Some(t) = last_time(&text) {
+                    eprintln!(
+                        "{name}: t = {t:.4} of {t_end} s ({:.0} %), {:.0} s elapsed",
+                        100.0 * t / t_end,
+                        start.elapsed().as_secs_f64()
+                    );
+                }
+            }
+        }
+    };
+    let text = std::fs::read_to_string(&log_path).map_err(|e| CaseError::io(&log_path, e))?;
+    if !status.success() || text.contains("FOAM FATAL") {
+        let lines: Vec<&str> = text.lines().collect();
+        let from = lines
+            .iter()
+            .position(|l| l.contains("FOAM FATAL"))
+            .unwrap_or(lines.len().saturating_sub(20));
+        let quoted: Vec<&str> = lines[from..].iter().take(25).copied().collect();
+        return Err(CaseError::Failed {
+            utility: name.to_string(),
+            log: log_path,
+            lines: quoted.join("\n"),
+        });
+    }
+    Ok(text)
+}
+
+fn last_time(log: &str) -> Option<f64> {
+    log.lines()
+        .rev()
+        .find_map(|l| l.strip_prefix("Time = ").and_then(|t| t.trim().parse().ok()))
+}
+
+/// Writes the case into `<out>/case`, runs it and samples it into `out`.
+pub fn run(scene: &Scene, out: &Path, cell: f64, np: usize) -> Result<VofSummary, CaseError> {
+    let start = Instant::now();
+    let case = out.join("case");
+    if case.exists() {
+        std::fs::remove_dir_all(&case).map_err(|e| CaseError::io(&case, e))?;
+    }
+    let info = write_case(scene, cell, &case, np)?;
+    let t_end = scene.numerics.t_end_s;
+    utility(&case, "blockMesh", "blockMesh", &[], None)?;
+    let check = utility(&case, "checkMesh", "checkMesh", &[], None)?;
+    if !check.contains("Mesh OK.") {
+        return Err(CaseError::Failed {
+            utility: "checkMesh".into(),
+            log: case.join("log.checkMesh"),
+            lines: check.lines().filter(|l| l.contains("***")).collect::<Vec<_>>().join("\n"),
+        });
+    }
+    let log = if np > 1 {
+        utility(&case, "decomposePar", "decomposePar", &[], None)?;
+        let n = np.to_string();
+        let log = utility(&case, "interFoam", "mpirun", &["-np", &n, "interFoam", "-parallel"], Some(t_end))?;
+        utility(&case, "reconstructPar", "reconstructPar", &[], None)?;
+        log
+    } else {
+        utility(&case, "interFoam", "interFoam", &[], Some(t_end))?
+    };
+    let summary = extract(scene, &case, &info, out, &log, np, start)?;
+    Ok(summary)
+}
+
+/// Samples every written time of a finished case into the isph output files.
+fn extract(
+    scene: &Scene,
+    case: &Path,
+    info: &CaseInfo,
+    out: &Path,
+    log: &str,
+    np: usize,
+    start: Instant,
+) -> Result<VofSummary, CaseError> {
+    let n = info.layout.n_cells();
+    let mut front_rows = Vec::new();
+    let mut end_time = 0.0;
+    let mut final_front = f64::NAN;
+    for (t, dir) in sample::time_dirs(case)? {
+        let alpha = sample::read_scalar_field(&dir.join("alpha.mud"), n)?;
+        if alpha.iter().any(|a| !a.is_finite()) {
+            return Err(CaseError::Sample(format!("{}: alpha.mud is not finite", dir.display())));
+        }
+        final_front = sample::front(&info.layout, &alpha);
+        front_rows.push(vec![t, final_front]);
+        end_time = t;
+        if scene.output.surface && scene.output.times_s.iter().any(|&o| (o - t).abs() < 1e-9) {
+            let lines = sample::isolines(&info.layout, &alpha);
+            let path = out.join("surface").join(format!("{}.csv", output::time_label(t)));
+            output::write_surface(&path, &lines).map_err(|e| CaseError::Write(e.to_string()))?;
+        }
+    }
+    let finished = (end_time - scene.numerics.t_end_s).abs() < 1e-9;
+    output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &front_rows)
+        .map_err(|e| CaseError::Write(e.to_string()))?;
+    let version = log
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("Build").map(|b| b.trim_start_matches([' ', ':']).trim().to_string()))
+        .unwrap_or_else(|| "unknown".into());
+    let execution = log
+        .lines()
+        .rev()
+        .find_map(|l| {
+            l.strip_prefix("ExecutionTime = ")
+                .and_then(|r| r.split_whitespace().next())
+                .and_then(|v| v.parse().ok())
+        })
+        .unwrap_or(f64::NAN);
+    let summary = VofSummary {
+        scene: scene.name.clone(),
+        solver: "interFoam".into(),
+        openfoam_version: version,
+        cells: n,
+        cell_m: info.cell_m,
+        processes: np,
+        time_steps: log.lines().filter(|l| l.starts_with("Time = ")).count(),
+        end_time_s: end_time,
+        execution_time_s: execution,
+        wall_time_s: start.elapsed().as_secs_f64(),
+        viscosity_model: info.viscosity_model.clone(),
+        nu0_m2_s: info.nu0_m2_s,
+        final_front_m: final_front,
+        status: if finished { "completed".into() } else { format!("stopped at t = {end_time} s") },
+    };
+    let json = serde_json::to_string_pretty(&summary).expect("plain data");
+    output::write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(|e| CaseError::Write(e.to_string()))?;
+    if !finished {
+        return Err(CaseError::Sample(format!(
+            "interFoam stopped at t = {end_time} s before t_end = {} s; see {}",
+            scene.numerics.t_end_s,
+            case.join("log.interFoam").display()
+        )));
+    }
+    Ok(summary)
+}

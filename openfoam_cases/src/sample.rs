@@ -1,0 +1,151 @@
+//! Samples a finished interFoam case the way `isph` samples its particles, into the same files:
+//! `surface/t_<t>.csv` (the alpha = 0.5 isoline, marching squares on the cell centres, the
+//! contour stopping half a cell short of walls as the ISPH one stops dx/2 short) and `front.csv`
+//! (where alpha crosses 0.5 along the bottom row of cells, interpolated between centres).
+
+use crate::layout::Layout;
+use crate::CaseError;
+use isph::geometry::Vec2;
+use std::path::{Path, PathBuf};
+
+/// Numeric time directories of a case, sorted: (time [s], path).
+pub fn time_dirs(case: &Path) -> Result<Vec<(f64, PathBuf)>, CaseError> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(case).map_err(|e| CaseError::io(case, e))? {
+        let e = e.map_err(|e| CaseError::io(case, e))?;
+        if let Some(t) = e.file_name().to_str().and_then(|n| n.parse::<f64>().ok()) {
+            if e.path().join("alpha.mud").is_file() {
+                out.push((t, e.path()));
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(out)
+}
+
+/// The internal field of an ASCII volScalarField file, one value per cell.
+pub fn read_scalar_field(path: &Path, n_cells: usize) -> Result<Vec<f64>, CaseError> {
+    let text = std::fs::read_to_string(path).map_err(|e| CaseError::io(path, e))?;
+    let bad = |why: &str| CaseError::Sample(format!("{}: {why}", path.display()));
+    let start = text.find("internalField").ok_or_else(|| bad("no internalField"))?;
+    let rest = &text[start + "internalField".len()..];
+    let rest = rest.trim_start();
+    if let Some(r) = rest.strip_prefix("uniform") {
+        let v: f64 = r
+            .split(';')
+            .next()
+            .and_then(|s| s.trim().parse().ok())
+            .ok_or_else(|| bad("unreadable uniform value"))?;
+        return Ok(vec![v; n_cells]);
+    }
+    let open = rest.find('(').ok_or_else(|| bad("no '(' after internalField"))?;
+    let close = rest.find(')').ok_or_else(|| bad("no ')' after internalField"))?;
+    let count: usize = rest[..open]
+        .split_whitespace()
+        .last()
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| bad("no cell count before the list (binary format is not read)"))?;
+    if count != n_cells {
+        return Err(bad(&format!("{count} values, the mesh has {n_cells} cells")));
+    }
+    let values: Result<Vec<f64>, _> = rest[open + 1..close].split_whitespace().map(str::parse).collect();
+    let values = values.map_err(|_| bad("a value is not a number"))?;
+    if values.len() != n_cells {
+        return Err(bad(&format!("{} values listed, {n_cells} expected", values.len())));
+    }
+    Ok(values)
+}
+
+/// The alpha field on the global tensor grid of cell centres (x fastest); NaN in plate cells.
+pub fn to_grid(layout: &Layout, alpha: &[f64]) -> (Vec<f64>, usize, usize) {
+    let (nx, ny) = (layout.nx.iter().sum::<usize>(), layout.ny.iter().sum::<usize>());
+    let mut g = vec![f64::NAN; nx * ny];
+    for (&(ix, iy), &a) in layout.cell_order().iter().zip(alpha) {
+        g[iy * nx + ix] = a;
+    }
+    (g, nx, ny)
+}
+
+/// The alpha = 0.5 isolines [m].
+pub fn isolines(layout: &Layout, alpha: &[f64]) -> Vec<Vec<Vec2>> {
+    let (g, nx, ny) = to_grid(layout, alpha);
+    let (xc, yc) = layout.centres();
+    let masked: Vec<bool> = g.iter().map(|v| v.is_nan()).collect();
+    let g: Vec<f64> = g.iter().map(|v| if v.is_nan() { 0.0 } else { *v }).collect();
+    isph::surface::contour(&g, &masked, nx, ny, 0.5, |i, j| Vec2::new(xc[i], yc[j]))
+}
+
+/// The front [m]: the largest x at which alpha on the bottom row of cells falls through 0.5,
+/// interpolated linearly between cell centres; the right wall if the row is full to it.
+pub fn front(layout: &Layout, alpha: &[f64]) -> f64 {
+    let (g, nx, _) = to_grid(layout, alpha);
+    let (xc, _) = layout.centres();
+    let row = &g[..nx];
+    let right = *layout.x_breaks.last().expect("two breaks at least");
+    let mut front = f64::NAN;
+    for i in 0..nx {
+        if row[i] >= 0.5 {
+            front = match row.get(i + 1) {
+                Some(&b) if b < 0.5 => xc[i] + (row[i] - 0.5) / (row[i] - b) * (xc[i + 1] - xc[i]),
+                None => right,
+                _ => continue,
+            };
+        }
+    }
+    front
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn layout() -> Layout {
+        Layout {
+            x_breaks: vec![0.0, 1.0],
+            y_breaks: vec![0.0, 0.5],
+            nx: vec![10],
+            ny: vec![5],
+            solid: vec![false],
+            dz: 0.1,
+        }
+    }
+
+    #[test]
+    fn front_interpolates_between_centres() {
+        let l = layout();
+        // a step: cells with centre x < 0.42 full, a cell at 0.45 a quarter full
+        let alpha: Vec<f64> = l
+            .cell_order()
+            .iter()
+            .map(|&(i, _)| if i < 4 { 1.0 } else if i == 4 { 0.25 } else { 0.0 })
+            .collect();
+        // between centre 0.35 (1.0) and 0.45 (0.25): 0.5 at 0.35 + 0.5/0.75 * 0.1
+        assert!((front(&l, &alpha) - (0.35 + 0.1 * 0.5 / 0.75)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn isoline_of_a_layer_is_flat_at_its_depth() {
+        let l = layout();
+        // a layer 0.2 m deep: rows with centres 0.05, 0.15 full, none above
+        let alpha: Vec<f64> = l.cell_order().iter().map(|&(_, j)| if j < 2 { 1.0 } else { 0.0 }).collect();
+        let lines = isolines(&l, &alpha);
+        assert_eq!(lines.len(), 1);
+        // linear interpolation between centres 0.15 (1) and 0.25 (0) puts 0.5 at 0.2
+        assert!(lines[0].iter().all(|q| (q.y - 0.2).abs() < 1e-12));
+        assert!(lines[0].iter().any(|q| (q.x - 0.05).abs() < 1e-12));
+    }
+
+    #[test]
+    fn reads_ascii_fields() {
+        let dir = std::env::temp_dir().join(format!("ofc_field_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("alpha.mud");
+        std::fs::write(&f, "FoamFile\n{\n}\ninternalField nonuniform List<scalar>\n3\n(\n0\n0.5\n1\n)\n;\nboundaryField\n{\n}\n")
+            .unwrap();
+        assert_eq!(read_scalar_field(&f, 3).unwrap(), vec![0.0, 0.5, 1.0]);
+        assert!(read_scalar_field(&f, 4).is_err());
+        std::fs::write(&f, "internalField   uniform 0.25;\n").unwrap();
+        assert_eq!(read_scalar_field(&f, 2).unwrap(), vec![0.25, 0.25]);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
