@@ -85,6 +85,11 @@ pub struct VofReference {
     /// Largest Courant number, for both maxCo and maxAlphaCo; default 0.5.
     #[serde(default = "default_max_courant")]
     pub max_courant: f64,
+    /// Largest time step of interFoam [s]; default 1e-3 (the paper's ISPH step). The paper's mud
+    /// on 1.25 mm cells needs 1e-4: a first step of 2.3e-4 s set off 18 m/s currents at the
+    /// contact lines of the walls (measured; 2.5 mm cells run at 1e-3).
+    #[serde(default = "default_vof_max_dt")]
+    pub max_dt_s: f64,
     /// Interval at which alpha is written for the front history [s]; default
     /// `output.history_interval_s`, else t_end / 20.
     #[serde(default)]
@@ -96,6 +101,9 @@ fn default_air_density() -> f64 {
 }
 fn default_air_nu() -> f64 {
     1.48e-5
+}
+fn default_vof_max_dt() -> f64 {
+    1e-3
 }
 fn default_max_courant() -> f64 {
     0.5
@@ -876,6 +884,7 @@ impl Scene {
             )?;
             in_range("vof.air_viscosity_m2_s", v.air_viscosity_m2_s, 1e-9, 1.0)?;
             in_range("vof.max_courant", v.max_courant, 0.01, 1.0)?;
+            in_range("vof.max_dt_s", v.max_dt_s, 1e-8, n.t_end_s)?;
             if let Some(h) = v.history_interval_s {
                 if !(h.is_finite() && h > 0.0 && h <= n.t_end_s) {
                     return Err(invalid("vof.history_interval_s", h, "a time in (0, t_end_s]"));

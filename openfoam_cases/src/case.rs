@@ -54,11 +54,13 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
         std::fs::create_dir_all(dir.join(sub)).map_err(|e| CaseError::io(&dir.join(sub), e))?;
     }
     let put = |rel: &str, text: String| -> Result<(), CaseError> {
-        isph::output::write_atomic(&dir.join(rel), text.as_bytes())
-            .map_err(|e| CaseError::Write(format!("{rel}: {e}")))
+        isph::output::write_atomic(&dir.join(rel), text.as_bytes()).map_err(|e| CaseError::Write(format!("{rel}: {e}")))
     };
     put("system/blockMeshDict", block_mesh_dict(&layout))?;
-    put("system/controlDict", control_dict(scene, cell, write_interval, vof.max_courant))?;
+    put(
+        "system/controlDict",
+        control_dict(scene, cell, write_interval, vof.max_courant, vof.max_dt_s),
+    )?;
     put("system/fvSchemes", FV_SCHEMES.to_string())?;
     put("system/fvSolution", FV_SOLUTION.to_string())?;
     put(
@@ -97,8 +99,14 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
         ),
     )?;
     put("0/alpha.mud", alpha_field(scene, &layout))?;
-    put("0/U", field_file("volVectorField", "U", "[0 1 -1 0 0 0 0]", "uniform (0 0 0)", U_BC))?;
-    put("0/p_rgh", field_file("volScalarField", "p_rgh", "[1 -1 -2 0 0 0 0]", "uniform 0", P_BC))?;
+    put(
+        "0/U",
+        field_file("volVectorField", "U", "[0 1 -1 0 0 0 0]", "uniform (0 0 0)", U_BC),
+    )?;
+    put(
+        "0/p_rgh",
+        field_file("volScalarField", "p_rgh", "[1 -1 -2 0 0 0 0]", "uniform 0", P_BC),
+    )?;
     Ok(CaseInfo {
         layout,
         cell_m: cell,
@@ -203,7 +211,7 @@ fn block_mesh_dict(l: &Layout) -> String {
     let (nxp, nyp) = (l.x_breaks.len(), l.y_breaks.len());
     let v = |i: usize, j: usize, k: usize| k * nxp * nyp + j * nxp + i;
     let mut s = header("dictionary", "system", "blockMeshDict");
-    s.push_str("convertToMeters 1;\n\nvertices\n(\n");
+    s.push_str("scale 1;\n\nvertices\n(\n");
     for k in 0..2 {
         for y in &l.y_breaks {
             for x in &l.x_breaks {
@@ -221,7 +229,9 @@ fn block_mesh_dict(l: &Layout) -> String {
             l.nx[bi], l.ny[bj]
         );
     }
-    s.push_str(");\n\nedges ();\n\nboundary\n(\n    atmosphere\n    {\n        type patch;\n        faces\n        (\n");
+    s.push_str(
+        ");\n\nedges ();\n\nboundary\n(\n    atmosphere\n    {\n        type patch;\n        faces\n        (\n",
+    );
     let top = l.n_by() - 1;
     for (bi, bj) in l.blocks().filter(|&(_, bj)| bj == top) {
         let _ = writeln!(
@@ -253,10 +263,12 @@ fn block_mesh_dict(l: &Layout) -> String {
     s
 }
 
-fn control_dict(scene: &Scene, cell: f64, write_interval: f64, max_co: f64) -> String {
+fn control_dict(scene: &Scene, cell: f64, write_interval: f64, max_co: f64, max_dt: f64) -> String {
     // the first step: a hundredth of the time a free fall of one cell takes; interFoam adapts it
-    let g = (scene.gravity_m_s2[0].powi(2) + scene.gravity_m_s2[1].powi(2)).sqrt().max(1e-3);
-    let dt0 = 0.01 * (2.0 * cell / g).sqrt();
+    let g = (scene.gravity_m_s2[0].powi(2) + scene.gravity_m_s2[1].powi(2))
+        .sqrt()
+        .max(1e-3);
+    let dt0 = (0.01 * (2.0 * cell / g).sqrt()).min(max_dt);
     format!(
         "{}application interFoam;\nstartFrom startTime;\nstartTime 0;\nstopAt endTime;\nendTime {};\n\
          deltaT {dt0:e};\nwriteControl adjustable;\nwriteInterval {write_interval};\npurgeWrite 0;\n\
@@ -265,7 +277,7 @@ fn control_dict(scene: &Scene, cell: f64, write_interval: f64, max_co: f64) -> S
          maxAlphaCo {max_co};\nmaxDeltaT {};\n",
         header("dictionary", "system", "controlDict"),
         scene.numerics.t_end_s,
-        write_interval.min(1e-3)
+        max_dt.min(write_interval)
     )
 }
 
@@ -349,7 +361,15 @@ fn alpha_field(scene: &Scene, l: &Layout) -> String {
     let _ = write!(list, "nonuniform List<scalar>\n{}\n(\n", order.len());
     for &(ix, iy) in &order {
         let f = fraction(ix, iy);
-        let _ = writeln!(list, "{}", if f == 0.0 || f == 1.0 { format!("{f}") } else { format!("{f:.6}") });
+        let _ = writeln!(
+            list,
+            "{}",
+            if f == 0.0 || f == 1.0 {
+                format!("{f}")
+            } else {
+                format!("{f:.6}")
+            }
+        );
     }
     list.push(')');
     field_file("volScalarField", "alpha.mud", "[0 0 0 0 0 0 0]", &list, ALPHA_BC)

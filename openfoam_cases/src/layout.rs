@@ -113,7 +113,10 @@ impl Layout {
             }
             let x = w.points_m[0][0];
             if w.points_m.iter().any(|p| (p[0] - x).abs() > EPS) {
-                return Err(unsupported(k, "a two-sided wall must be a vertical plate in a VOF case"));
+                return Err(unsupported(
+                    k,
+                    "a two-sided wall must be a vertical plate in a VOF case",
+                ));
             }
             let half = 0.5 * w.thickness_m.unwrap_or(0.0);
             let y0 = w.points_m.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min) - half;
@@ -136,7 +139,9 @@ impl Layout {
         dedup(&mut xb);
         dedup(&mut yb);
         let cells = |b: &[f64]| -> Vec<usize> {
-            b.windows(2).map(|w| (((w[1] - w[0]) / cell).round() as usize).max(1)).collect()
+            b.windows(2)
+                .map(|w| (((w[1] - w[0]) / cell).round() as usize).max(1))
+                .collect()
         };
         let (nx, ny) = (cells(&xb), cells(&yb));
         let n_bx = xb.len() - 1;
@@ -144,8 +149,9 @@ impl Layout {
         for bj in 0..yb.len() - 1 {
             for bi in 0..n_bx {
                 let (xm, ym) = (0.5 * (xb[bi] + xb[bi + 1]), 0.5 * (yb[bj] + yb[bj + 1]));
-                solid[bj * n_bx + bi] =
-                    plates.iter().any(|&(x0, x1, y0, y1)| xm > x0 && xm < x1 && ym > y0 && ym < y1);
+                solid[bj * n_bx + bi] = plates
+                    .iter()
+                    .any(|&(x0, x1, y0, y1)| xm > x0 && xm < x1 && ym > y0 && ym < y1);
             }
         }
         Ok(Layout {

@@ -29,12 +29,14 @@ pub enum CaseError {
     Io { path: PathBuf, source: std::io::Error },
     #[error("cannot write {0}")]
     Write(String),
-    #[error(
-        "OpenFOAM's '{0}' is not on PATH; install OpenFOAM 1912 (Debian: apt-get install -y openfoam)"
-    )]
+    #[error("OpenFOAM's '{0}' is not on PATH; install OpenFOAM 1912 (Debian: apt-get install -y openfoam)")]
     Missing(String),
     #[error("{utility} failed; {log}:\n{lines}")]
-    Failed { utility: String, log: PathBuf, lines: String },
+    Failed {
+        utility: String,
+        log: PathBuf,
+        lines: String,
+    },
     #[error("sampling: {0}")]
     Sample(String),
 }

@@ -6,7 +6,10 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(version, about = "Generates, runs and samples OpenFOAM interFoam cases from isph scene files")]
+#[command(
+    version,
+    about = "Generates, runs and samples OpenFOAM interFoam cases from isph scene files"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -26,6 +29,9 @@ enum Cmd {
         /// Processes the case is decomposed for.
         #[arg(long, default_value_t = 1)]
         np: usize,
+        /// Largest interFoam time step [s]; default the scene's vof.max_dt_s.
+        #[arg(long)]
+        max_dt: Option<f64>,
     },
     /// Writes the case into <out>/case, runs it and writes surface/, front.csv and summary.json
     /// into <out>, as the isph command does.
@@ -39,6 +45,9 @@ enum Cmd {
         /// MPI processes (decomposePar + mpirun when > 1).
         #[arg(long, default_value_t = 1)]
         np: usize,
+        /// Largest interFoam time step [s]; default the scene's vof.max_dt_s.
+        #[arg(long)]
+        max_dt: Option<f64>,
     },
 }
 
@@ -53,9 +62,21 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
-    let (scene_path, out, cell, np, live) = match cli.cmd {
-        Cmd::Write { scene, out, cell, np } => (scene, out, cell, np, false),
-        Cmd::Run { scene, out, cell, np } => (scene, out, cell, np, true),
+    let (scene_path, out, cell, np, max_dt, live) = match cli.cmd {
+        Cmd::Write {
+            scene,
+            out,
+            cell,
+            np,
+            max_dt,
+        } => (scene, out, cell, np, max_dt, false),
+        Cmd::Run {
+            scene,
+            out,
+            cell,
+            np,
+            max_dt,
+        } => (scene, out, cell, np, max_dt, true),
     };
     if np == 0 {
         return Err(openfoam_cases::CaseError::Unsupported {
@@ -63,7 +84,11 @@ fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
             why: "0 processes; give 1 or more".into(),
         });
     }
-    let scene = Scene::from_file(&scene_path)?;
+    let mut scene = Scene::from_file(&scene_path)?;
+    if let (Some(dt), Some(v)) = (max_dt, scene.vof.as_mut()) {
+        v.max_dt_s = dt;
+        scene.validate()?;
+    }
     let vof = scene
         .vof
         .as_ref()

@@ -47,7 +47,13 @@ fn command(program: &str) -> Command {
 }
 
 /// Runs `program args` in `case`, writing `log.<name>`; on failure quotes the log.
-pub fn utility(case: &Path, name: &str, program: &str, args: &[&str], progress: Option<f64>) -> Result<String, CaseError> {
+pub fn utility(
+    case: &Path,
+    name: &str,
+    program: &str,
+    args: &[&str],
+    progress: Option<f64>,
+) -> Result<String, CaseError> {
     let log_path = case.join(format!("log.{name}"));
     let log = std::fs::File::create(&log_path).map_err(|e| CaseError::io(&log_path, e))?;
     let err = log.try_clone().map_err(|e| CaseError::io(&log_path, e))?;
@@ -124,13 +130,23 @@ pub fn run(scene: &Scene, out: &Path, cell: f64, np: usize) -> Result<VofSummary
         return Err(CaseError::Failed {
             utility: "checkMesh".into(),
             log: case.join("log.checkMesh"),
-            lines: check.lines().filter(|l| l.contains("***")).collect::<Vec<_>>().join("\n"),
+            lines: check
+                .lines()
+                .filter(|l| l.contains("***"))
+                .collect::<Vec<_>>()
+                .join("\n"),
         });
     }
     let log = if np > 1 {
         utility(&case, "decomposePar", "decomposePar", &[], None)?;
         let n = np.to_string();
-        let log = utility(&case, "interFoam", "mpirun", &["-np", &n, "interFoam", "-parallel"], Some(t_end))?;
+        let log = utility(
+            &case,
+            "interFoam",
+            "mpirun",
+            &["-np", &n, "interFoam", "-parallel"],
+            Some(t_end),
+        )?;
         utility(&case, "reconstructPar", "reconstructPar", &[], None)?;
         log
     } else {
@@ -173,7 +189,11 @@ fn extract(
         .map_err(|e| CaseError::Write(e.to_string()))?;
     let version = log
         .lines()
-        .find_map(|l| l.trim().strip_prefix("Build").map(|b| b.trim_start_matches([' ', ':']).trim().to_string()))
+        .find_map(|l| {
+            l.trim()
+                .strip_prefix("Build")
+                .map(|b| b.trim_start_matches([' ', ':']).trim().to_string())
+        })
         .unwrap_or_else(|| "unknown".into());
     let execution = log
         .lines()
@@ -198,7 +218,11 @@ fn extract(
         viscosity_model: info.viscosity_model.clone(),
         nu0_m2_s: info.nu0_m2_s,
         final_front_m: final_front,
-        status: if finished { "completed".into() } else { format!("stopped at t = {end_time} s") },
+        status: if finished {
+            "completed".into()
+        } else {
+            format!("stopped at t = {end_time} s")
+        },
     };
     let json = serde_json::to_string_pretty(&summary).expect("plain data");
     output::write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(|e| CaseError::Write(e.to_string()))?;

@@ -117,7 +117,15 @@ mod tests {
         let alpha: Vec<f64> = l
             .cell_order()
             .iter()
-            .map(|&(i, _)| if i < 4 { 1.0 } else if i == 4 { 0.25 } else { 0.0 })
+            .map(|&(i, _)| {
+                if i < 4 {
+                    1.0
+                } else if i == 4 {
+                    0.25
+                } else {
+                    0.0
+                }
+            })
             .collect();
         // between centre 0.35 (1.0) and 0.45 (0.25): 0.5 at 0.35 + 0.5/0.75 * 0.1
         assert!((front(&l, &alpha) - (0.35 + 0.1 * 0.5 / 0.75)).abs() < 1e-12);
@@ -127,7 +135,11 @@ mod tests {
     fn isoline_of_a_layer_is_flat_at_its_depth() {
         let l = layout();
         // a layer 0.2 m deep: rows with centres 0.05, 0.15 full, none above
-        let alpha: Vec<f64> = l.cell_order().iter().map(|&(_, j)| if j < 2 { 1.0 } else { 0.0 }).collect();
+        let alpha: Vec<f64> = l
+            .cell_order()
+            .iter()
+            .map(|&(_, j)| if j < 2 { 1.0 } else { 0.0 })
+            .collect();
         let lines = isolines(&l, &alpha);
         assert_eq!(lines.len(), 1);
         // linear interpolation between centres 0.15 (1) and 0.25 (0) puts 0.5 at 0.2
@@ -140,8 +152,11 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("ofc_field_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let f = dir.join("alpha.mud");
-        std::fs::write(&f, "FoamFile\n{\n}\ninternalField nonuniform List<scalar>\n3\n(\n0\n0.5\n1\n)\n;\nboundaryField\n{\n}\n")
-            .unwrap();
+        std::fs::write(
+            &f,
+            "FoamFile\n{\n}\ninternalField nonuniform List<scalar>\n3\n(\n0\n0.5\n1\n)\n;\nboundaryField\n{\n}\n",
+        )
+        .unwrap();
         assert_eq!(read_scalar_field(&f, 3).unwrap(), vec![0.0, 0.5, 1.0]);
         assert!(read_scalar_field(&f, 4).is_err());
         std::fs::write(&f, "internalField   uniform 0.25;\n").unwrap();
