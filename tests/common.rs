@@ -91,3 +91,18 @@ surface = false
     );
     Scene::from_toml_str(&text).expect("the channel scene is valid")
 }
+
+/// Whether OpenFOAM's interFoam is available to a test. In CI (`CI=true`) its absence fails the
+/// test; elsewhere the test says plainly that it skipped.
+pub fn openfoam_available(test: &str) -> bool {
+    if openfoam_cases::locate().is_some() {
+        return true;
+    }
+    let ci = std::env::var("CI").map(|v| v == "true").unwrap_or(false);
+    assert!(
+        !ci,
+        "{test}: interFoam is not on PATH, and CI=true requires it (apt-get install -y openfoam)"
+    );
+    eprintln!("SKIPPED {test}: interFoam is not on PATH (apt-get install -y openfoam to run it)");
+    false
+}

@@ -10,6 +10,9 @@ fn quick_reproduce_writes_report_figures_and_tables() {
         data: None,
         quick: true,
         quiet: true,
+        // the committed references: this test checks the harness, not OpenFOAM
+        vof: compare::vof::VofMode::Committed,
+        np: 1,
     })
     .unwrap();
     let report = std::fs::read_to_string(&r.report).unwrap();
@@ -23,8 +26,14 @@ fn quick_reproduce_writes_report_figures_and_tables() {
         }
     }
     // water: two front figures, each as PNG and SVG; mud: front and density error (PNG and
-    // SVG) and three particle panels (PNG)
-    assert_eq!(r.figures.len(), 4 + 4 + 3);
+    // SVG) and three particle panels (PNG); each gate: surface overlay and density error (PNG
+    // and SVG)
+    assert_eq!(r.figures.len(), 4 + 4 + 3 + 2 * 4);
+    assert_eq!(r.profile_differences.len(), 4, "two gates at two times");
+    for d in &r.profile_differences {
+        assert!(d.rms_m.is_finite() && d.points > 100, "{d:?}");
+    }
+    assert!(r.vof_sources.iter().all(|(_, s)| *s == "committed"));
     assert!(report.contains("Mud dam break"), "report has the mud dam break");
     let csv = std::fs::read_to_string(out.join("front_errors.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + r.front_errors.len());

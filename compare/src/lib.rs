@@ -4,14 +4,18 @@
 //!
 //! Module map: `data` (CSV with `#` provenance lines), `front` (front histories and their
 //! errors), `cases` (the validation cases: scene, scales, references), `plot` (figures),
-//! `reproduce` (the README's main job).
+//! `profile` (free-surface elevation and RMS differences), `vof` (live or committed VOF
+//! reference), `gate` (paper case 4b), `reproduce` (the README's main job).
 
 pub mod cases;
 pub mod data;
 pub mod front;
+pub mod gate;
 pub mod mud;
 pub mod plot;
+pub mod profile;
 pub mod reproduce;
+pub mod vof;
 
 /// Errors of the comparison harness.
 #[derive(Debug, thiserror::Error)]
@@ -26,4 +30,6 @@ pub enum CompareError {
     Scene(#[from] isph::scene::SceneError),
     #[error(transparent)]
     Output(#[from] isph::output::OutputError),
+    #[error("VOF reference: {0}")]
+    Vof(String),
 }

@@ -17,6 +17,15 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// RMS difference of the free-surface elevation of two result directories (isph or
+    /// openfoam_cases output) at every surface time both have.
+    Profiles {
+        a: PathBuf,
+        b: PathBuf,
+        /// Grid step of the comparison [m].
+        #[arg(long, default_value_t = compare::gate::PROFILE_STEP_M)]
+        step: f64,
+    },
     /// Runs every validation scene at its default resolution and writes <out>/report.md.
     Reproduce {
         #[arg(long, default_value = "runs/reproduce")]
@@ -29,23 +38,55 @@ enum Command {
         quick: bool,
         #[arg(long)]
         quiet: bool,
+        /// VOF references: live interFoam runs, the committed ones in data/reference, or live
+        /// when interFoam is on PATH.
+        #[arg(long, value_enum, default_value_t = compare::vof::VofMode::Auto)]
+        vof: compare::vof::VofMode,
+        /// MPI processes of a live interFoam run.
+        #[arg(long, default_value_t = 2)]
+        np: usize,
     },
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Profiles { a, b, step } => match compare::profile::compare_dirs(&a, &b, step) {
+            Ok(rows) if rows.is_empty() => {
+                eprintln!(
+                    "error: {} and {} have no surface time in common",
+                    a.display(),
+                    b.display()
+                );
+                ExitCode::FAILURE
+            }
+            Ok(rows) => {
+                println!("t_s,rms_m,points");
+                for (t, rms, n) in rows {
+                    println!("{t},{rms:.6e},{n}");
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            }
+        },
         Command::Reproduce {
             out,
             data,
             quick,
             quiet,
+            vof,
+            np,
         } => {
             let opts = compare::reproduce::Options {
                 out,
                 data,
                 quick,
                 quiet,
+                vof,
+                np: np.max(1),
             };
             match compare::reproduce::reproduce(&opts) {
                 Ok(r) => {

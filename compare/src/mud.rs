@@ -39,8 +39,10 @@ pub fn report(
     figs: &Path,
     s: &Summary,
     sim: &isph::Simulation,
+    vof: Option<&crate::vof::VofResult>,
 ) -> Result<MudReport, CompareError> {
     let front = read_front(run_dir)?;
+    let vof_front = vof.map(|v| read_front(&v.dir)).transpose()?;
     let t_valid = L0 / (9.81 * H0).sqrt();
     let mut series = vec![
         Series {
@@ -66,6 +68,20 @@ pub fn report(
         s.fluid_particles, s.dx_m, s.steps, s.max_dt_s, s.viscous_step, s.wall_time_s
     )
     .unwrap();
+    if let (Some(v), Some(f)) = (vof, &vof_front) {
+        series.push(Series {
+            label: format!("VOF interFoam ({}, {} mm cells)", v.source, 1e3 * v.cell_m),
+            points: f.clone(),
+            style: Style::Markers,
+            color: PALETTE[3],
+        });
+        writeln!(
+            md,
+            "VOF reference ({}): interFoam, {} cells of {:.4} m, {:.0} s.\n",
+            v.source, v.cells, v.cell_m, v.execution_time_s
+        )
+        .unwrap();
+    }
     let exp_path = data.join("experiments").join(EXPERIMENT_FILE);
     let experiment = if exp_path.exists() {
         let d = Dataset::read(&exp_path)?;
@@ -90,7 +106,7 @@ pub fn report(
     writeln!(md, "![front](figures/front_dambreak_mud.png)\n").unwrap();
     writeln!(
         md,
-        "| t [s] | x_front ISPH [m] | Ritter bound [m] | below the bound |\n|---:|---:|---:|---|"
+        "| t [s] | x_front ISPH [m] | x_front VOF [m] | Ritter bound [m] | below the bound |\n|---:|---:|---:|---:|---|"
     )
     .unwrap();
     for t in [0.1, 0.2, 0.3, 0.4, 0.5, 0.6] {
@@ -109,7 +125,11 @@ pub fn report(
             } else {
                 ""
             };
-            writeln!(md, "| {t:.1} | {x:.3} | {bound} | {ok} |").unwrap();
+            let xv = vof_front
+                .as_ref()
+                .and_then(|f| interpolate(f, t))
+                .map_or("-".to_string(), |x| format!("{x:.3}"));
+            writeln!(md, "| {t:.1} | {x:.3} | {xv} | {bound} | {ok} |").unwrap();
         }
     }
     match &experiment {

@@ -142,9 +142,20 @@ where
     for s in series {
         let c = s.color;
         match s.style {
+            // a point with a non-finite y breaks the line (a gap, such as a gate)
             Style::Line => {
+                let pieces: Vec<Vec<(f64, f64)>> = s
+                    .points
+                    .split(|p| !p.1.is_finite())
+                    .filter(|piece| !piece.is_empty())
+                    .map(|piece| piece.to_vec())
+                    .collect();
                 chart
-                    .draw_series(LineSeries::new(s.points.iter().copied(), c.stroke_width(2)))
+                    .draw_series(
+                        pieces
+                            .into_iter()
+                            .map(|piece| PathElement::new(piece, c.stroke_width(2))),
+                    )
                     .map_err(e)?
                     .label(s.label.clone())
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));

@@ -18,6 +18,10 @@ pub struct Options {
     /// Coarse spacing and short runs, for tests of the harness itself.
     pub quick: bool,
     pub quiet: bool,
+    /// Where the VOF references come from.
+    pub vof: crate::vof::VofMode,
+    /// MPI processes of a live interFoam run.
+    pub np: usize,
 }
 
 /// The hydrostatic check of the report.
@@ -44,6 +48,10 @@ pub struct Report {
     pub front_errors: Vec<(String, FrontError)>,
     pub hydrostatic: HydrostaticCheck,
     pub summaries: Vec<Summary>,
+    /// ISPH against VOF free surfaces of the gate scenes.
+    pub profile_differences: Vec<crate::gate::ProfileDifference>,
+    /// (scene, "live" or "committed") of every VOF reference used.
+    pub vof_sources: Vec<(String, &'static str)>,
 }
 
 fn say(opts: &Options, msg: &str) {
@@ -127,7 +135,7 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         env!("CARGO_PKG_VERSION")
     )
     .unwrap();
-    writeln!(md, "Scope today: the water cases of the ISPH core (tank at rest, two dam breaks) and the mud dam break of the paper (case 4a). The gate cases and the VOF references come with the OpenFOAM and comparison issues.\n").unwrap();
+    writeln!(md, "Scope: the water cases of the ISPH core (tank at rest, two dam breaks), the mud dam break of the paper (case 4a) and mud under a gate (case 4b), the last two against OpenFOAM interFoam VOF references generated from the same scene files.\n").unwrap();
 
     // the tank at rest
     say(opts, "running hydrostatic.toml");
@@ -214,11 +222,49 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     say(opts, "running dambreak_mud.toml");
     let scene = load_scene(&data, "dambreak_mud.toml", opts.quick)?;
     let run_dir = opts.out.join("runs").join("dambreak_mud");
+    let mut vof_sources = Vec::new();
+    let vof = crate::vof::vof_result(
+        &scene,
+        &data,
+        &opts.out.join("vof").join("dambreak_mud"),
+        opts.vof,
+        opts.np,
+    )?;
+    say(opts, &format!("VOF reference of dambreak_mud: {}", vof.source));
+    vof_sources.push(("dambreak_mud".to_string(), vof.source));
     let (s, sim) = run_with(scene, &run_dir, opts.quiet)?;
-    let mud = crate::mud::report(&data, &run_dir, &figs, &s, &sim)?;
+    let mud = crate::mud::report(&data, &run_dir, &figs, &s, &sim, Some(&vof))?;
     figures.extend(mud.figures);
     md.push_str(&mud.markdown);
     summaries.push(s);
+
+    // mud under a gate, paper case 4b
+    let mut profile_differences = Vec::new();
+    for file in ["gate_submerged.toml", "gate_regular.toml"] {
+        say(opts, &format!("running {file}"));
+        let scene = load_scene(&data, file, opts.quick)?;
+        let name = scene.name.clone();
+        let vof = crate::vof::vof_result(&scene, &data, &opts.out.join("vof").join(&name), opts.vof, opts.np)?;
+        say(opts, &format!("VOF reference of {name}: {}", vof.source));
+        vof_sources.push((name.clone(), vof.source));
+        let run_dir = opts.out.join("runs").join(&name);
+        let (s, _) = run_with(scene.clone(), &run_dir, opts.quiet)?;
+        let g = crate::gate::report(&scene, &run_dir, &vof, &figs, &s)?;
+        figures.extend(g.figures);
+        md.push_str(&g.markdown);
+        profile_differences.extend(g.differences);
+        summaries.push(s);
+    }
+    writeln!(
+        md,
+        "VOF references used: {}.\n",
+        vof_sources
+            .iter()
+            .map(|(n, s)| format!("{n} ({s})"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+    .unwrap();
 
     writeln!(md, "## Computational demand (cf. paper Table 2)\n").unwrap();
     writeln!(md, "| scene | fluid particles | steps | wall time [s] | mean Poisson iterations | threads |\n|---|---:|---:|---:|---:|---:|").unwrap();
@@ -249,6 +295,8 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         front_errors,
         hydrostatic: hydro,
         summaries,
+        profile_differences,
+        vof_sources,
     })
 }
 

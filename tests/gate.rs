@@ -1,0 +1,33 @@
+//! Mud under a gate (paper case 4b): the ISPH scenes run to 0.2 s without instability, and
+//! their free surface follows the committed VOF reference.
+
+use e2e::{assert_sane, data, run_scene};
+
+/// Both gate scenes at 1.5 times the paper's spacing (4.2 mm, about 1,700-2,200 particles),
+/// against the committed 2.5 mm interFoam solutions.
+///
+/// Tolerance 8 mm RMS of the surface elevation: measured 3.0-5.2 mm at this spacing (2.7-4.2 mm
+/// at the paper's 2.8 mm); the VOF reference itself moves by up to 2.3 mm RMS between 5 and
+/// 2.5 mm cells, and one particle spacing is 4.2 mm. 8 mm (a quarter of the 31 mm opening) fails
+/// when the jump or the bore is displaced by about two spacings, or the reservoir drains at a
+/// different rate.
+#[test]
+fn gates_run_to_the_end_and_follow_the_vof_surface() {
+    for (file, bound_mm) in [("gate_submerged.toml", 8.0), ("gate_regular.toml", 8.0)] {
+        let (s, sim, out) = run_scene(file, Some(0.0042), None);
+        assert_sane(&s, &sim, 0.0, 0.7, 0.0);
+        assert_eq!(s.viscous_not_converged, 0, "{file}");
+        assert_eq!(s.poisson_not_converged, 0, "{file}");
+        let name = file.trim_end_matches(".toml");
+        for t in compare::gate::PROFILE_TIMES {
+            let label = format!("{}.csv", isph::output::time_label(t));
+            let a = compare::profile::read_isolines(&out.join("surface").join(&label)).unwrap();
+            let b = compare::profile::read_isolines(&data().join("reference").join(name).join("surface").join(&label))
+                .unwrap();
+            let (rms, n) = compare::profile::rms_difference(&a, &b, 0.0, 0.7, 0.001);
+            eprintln!("{name} t = {t}: RMS {:.2} mm over {n} points", 1e3 * rms);
+            assert!(n > 600, "{name} t = {t}: the surfaces overlap on {n} points");
+            assert!(rms < bound_mm * 1e-3, "{name} t = {t}: RMS {:.2} mm", 1e3 * rms);
+        }
+    }
+}

@@ -1,0 +1,158 @@
+//! The OpenFOAM co-simulation: cases generated from the scene files pass OpenFOAM's own mesh
+//! checks, a coarse gate case runs through interFoam end to end and reproduces its committed
+//! reference, and bad input gives errors that name the problem.
+
+use e2e::{data, openfoam_available, scratch};
+use isph::Scene;
+use openfoam_cases::case::write_case;
+use openfoam_cases::run::utility;
+use openfoam_cases::CaseError;
+
+fn scene(file: &str) -> Scene {
+    Scene::from_file(&data().join("scenes").join(file)).expect("shipped scene parses")
+}
+
+/// Every shipped scene with a [vof] table gives a case that blockMesh builds and checkMesh
+/// passes, with the cell count the layout predicts; a scene without one gives no case.
+#[test]
+fn every_vof_scene_gives_a_case_checkmesh_accepts() {
+    let mut with_vof = 0;
+    for entry in std::fs::read_dir(data().join("scenes")).unwrap() {
+        let path = entry.unwrap().path();
+        let s = Scene::from_file(&path).unwrap();
+        let dir = scratch(&format!("ofcase-{}", s.name));
+        let Some(vof) = &s.vof else {
+            assert!(
+                matches!(write_case(&s, 0.01, &dir, 1), Err(CaseError::NoVof(_))),
+                "{}",
+                s.name
+            );
+            assert!(!dir.join("system").exists(), "{}: no case files without [vof]", s.name);
+            continue;
+        };
+        with_vof += 1;
+        let info = write_case(&s, vof.cell_m, &dir, 1).unwrap();
+        if !openfoam_available("every_vof_scene_gives_a_case_checkmesh_accepts") {
+            return;
+        }
+        utility(&dir, "blockMesh", "blockMesh", &[], None).unwrap();
+        let log = utility(&dir, "checkMesh", "checkMesh", &[], None).unwrap();
+        assert!(log.contains("Mesh OK."), "{}: checkMesh:\n{log}", s.name);
+        let cells = format!("cells:            {}", info.layout.n_cells());
+        assert!(
+            log.contains(&cells),
+            "{}: expected '{cells}' in checkMesh's report",
+            s.name
+        );
+        // the initial mud volume of the case equals the scene's (partly filled cells included)
+        let alpha = openfoam_cases::sample::read_scalar_field(&dir.join("0/alpha.mud"), info.layout.n_cells()).unwrap();
+        let (xe, ye) = (info.layout.x_edges(), info.layout.y_edges());
+        let volume: f64 = info
+            .layout
+            .cell_order()
+            .iter()
+            .zip(&alpha)
+            .map(|(&(i, j), a)| a * (xe[i + 1] - xe[i]) * (ye[j + 1] - ye[j]))
+            .sum();
+        let expected: f64 = s
+            .fluid
+            .regions
+            .iter()
+            .map(|r| match r {
+                isph::scene::Region::Rectangle {
+                    x_min_m,
+                    x_max_m,
+                    y_min_m,
+                    y_max_m,
+                } => (x_max_m - x_min_m) * (y_max_m - y_min_m),
+                isph::scene::Region::Polygon { .. } => panic!("shipped VOF scenes use rectangles"),
+            })
+            .sum();
+        // rectangles are integrated exactly; 1e-9 covers the 6-digit values in the file
+        assert!(
+            (volume - expected).abs() < 1e-6 * expected,
+            "{}: {volume} vs {expected} m^2",
+            s.name
+        );
+    }
+    assert!(with_vof >= 3, "the two gates and the mud dam break have VOF cases");
+}
+
+/// The regular-jump gate at 5 mm cells through interFoam, sampled, against the committed coarse
+/// reference (data/reference/gate_regular/coarse_5mm, written by the same command).
+#[test]
+fn coarse_gate_runs_through_interfoam_like_its_committed_reference() {
+    if !openfoam_available("coarse_gate_runs_through_interfoam_like_its_committed_reference") {
+        return;
+    }
+    let out = scratch("ofrun-gate");
+    let s = openfoam_cases::run::run(&scene("gate_regular.toml"), &out, 0.005, 1).unwrap();
+    assert_eq!(s.status, "completed");
+    assert!(s.openfoam_version.contains("1912"), "{}", s.openfoam_version);
+    for f in ["log.blockMesh", "log.checkMesh", "log.interFoam"] {
+        assert!(out.join("case").join(f).is_file(), "{f} kept");
+    }
+    let reference = data().join("reference").join("gate_regular").join("coarse_5mm");
+    for t in [0.05, 0.12, 0.19] {
+        let name = format!("{}.csv", isph::output::time_label(t));
+        let a = compare::profile::read_isolines(&out.join("surface").join(&name)).unwrap();
+        let b = compare::profile::read_isolines(&reference.join("surface").join(&name)).unwrap();
+        let (rms, n) = compare::profile::rms_difference(&a, &b, 0.0, 0.7, 0.001);
+        assert!(n > 500, "t = {t}: profiles overlap on {n} points only");
+        // the same OpenFOAM build on the same case is deterministic in serial; a tenth of a cell
+        // (0.5 mm) leaves room for another CPU's floating point, and catches any change of the
+        // case or of the sampling (a one-cell shift of the surface is 5 mm)
+        assert!(
+            rms < 5e-4,
+            "t = {t}: surface moved by {:.2} mm RMS from the reference",
+            1e3 * rms
+        );
+    }
+}
+
+/// A failing utility stops the run and quotes OpenFOAM's fatal error.
+#[test]
+fn a_failing_utility_is_reported_with_its_log_lines() {
+    if !openfoam_available("a_failing_utility_is_reported_with_its_log_lines") {
+        return;
+    }
+    let dir = scratch("ofcase-empty");
+    // a case with no mesh: checkMesh cannot run
+    std::fs::create_dir_all(dir.join("system")).unwrap();
+    match utility(&dir, "checkMesh", "checkMesh", &[], None) {
+        Err(CaseError::Failed { utility, log, lines }) => {
+            assert_eq!(utility, "checkMesh");
+            assert!(log.is_file());
+            assert!(lines.contains("FOAM FATAL"), "quotes the fatal error:\n{lines}");
+        }
+        other => panic!("expected a failure, got {other:?}"),
+    }
+    match utility(&dir, "nothere", "no-such-openfoam-utility", &[], None) {
+        Err(CaseError::Missing(p)) => assert_eq!(p, "no-such-openfoam-utility"),
+        other => panic!("expected Missing, got {other:?}"),
+    }
+}
+
+/// Geometry the VOF mesh cannot represent is refused with the wall named.
+#[test]
+fn unsupported_geometry_names_the_wall() {
+    let text = std::fs::read_to_string(data().join("scenes").join("gate_regular.toml")).unwrap();
+    // a sloped bed
+    let sloped = text.replace("[0.0, 0.0], [0.7, 0.0]", "[0.0, 0.0], [0.7, -0.05]");
+    let s = Scene::from_toml_str(&sloped).unwrap();
+    let e = write_case(&s, 0.0025, &scratch("ofcase-sloped"), 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("walls[0]") && e.contains("tilt gravity"), "{e}");
+    // an inclined gate
+    let tilted = text.replace("[[0.153, 0.034], [0.153, 0.2]]", "[[0.153, 0.034], [0.16, 0.2]]");
+    let s = Scene::from_toml_str(&tilted).unwrap();
+    let e = write_case(&s, 0.0025, &scratch("ofcase-tilted"), 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("walls[1]") && e.contains("vertical plate"), "{e}");
+    // a bad [vof] value is a scene error naming the field
+    let bad = text.replace("cell_m = 0.0025", "cell_m = -1.0");
+    let e = Scene::from_toml_str(&bad).unwrap_err().to_string();
+    assert!(e.contains("vof.cell_m") && e.contains("-1"), "{e}");
+}
