@@ -3,18 +3,17 @@
 
 use e2e::{assert_sane, data, run_scene};
 
-/// Both gate scenes at 1.5 times the paper's spacing (4.2 mm, about 1,700-2,200 particles),
-/// against the committed 2.5 mm interFoam solutions.
+/// Both gate scenes at their default (the paper's) spacing, 2.8 mm with 3,671 and 4,835
+/// particles, against the committed 2.5 mm interFoam solutions.
 ///
-/// Tolerance 8 mm RMS of the surface elevation: measured 3.0-5.2 mm at this spacing (2.7-4.2 mm
-/// at the paper's 2.8 mm); the VOF reference itself moves by up to 2.3 mm RMS between 5 and
-/// 2.5 mm cells, and one particle spacing is 4.2 mm. 8 mm (a quarter of the 31 mm opening) fails
-/// when the jump or the bore is displaced by about two spacings, or the reservoir drains at a
-/// different rate.
+/// Tolerance 8 mm RMS of the surface elevation: measured 1.9-4.2 mm (3.0-5.2 mm at 1.5 dx); the
+/// VOF reference itself moves by up to 2.3 mm RMS between 5 and 2.5 mm cells. 8 mm (a quarter of
+/// the 31 mm opening, about three particle spacings) fails when the jump or the bore is displaced
+/// by a few spacings or the reservoir drains at a different rate.
 #[test]
 fn gates_run_to_the_end_and_follow_the_vof_surface() {
     for (file, bound_mm) in [("gate_submerged.toml", 8.0), ("gate_regular.toml", 8.0)] {
-        let (s, sim, out) = run_scene(file, Some(0.0042), None);
+        let (s, sim, out) = run_scene(file, None, None);
         assert_sane(&s, &sim, 0.0, 0.7, 0.0);
         assert_eq!(s.viscous_not_converged, 0, "{file}");
         assert_eq!(s.poisson_not_converged, 0, "{file}");

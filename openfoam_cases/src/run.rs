@@ -175,8 +175,11 @@ fn extract(
         if alpha.iter().any(|a| !a.is_finite()) {
             return Err(CaseError::Sample(format!("{}: alpha.mud is not finite", dir.display())));
         }
+        // no mud on the bed (NaN) leaves the row out: front.csv holds numbers only
         final_front = sample::front(&info.layout, &alpha);
-        front_rows.push(vec![t, final_front]);
+        if final_front.is_finite() {
+            front_rows.push(vec![t, final_front]);
+        }
         end_time = t;
         if scene.output.surface && scene.output.times_s.iter().any(|&o| (o - t).abs() < 1e-9) {
             let lines = sample::isolines(&info.layout, &alpha);
