@@ -23,7 +23,8 @@ fn gates_run_to_the_end_and_follow_the_vof_surface() {
             let a = compare::profile::read_isolines(&out.join("surface").join(&label)).unwrap();
             let b = compare::profile::read_isolines(&data().join("reference").join(name).join("surface").join(&label))
                 .unwrap();
-            let (rms, n) = compare::profile::rms_difference(&a, &b, 0.0, 0.7, 0.001);
+            let d = compare::profile::height_difference(&a, &b, 0.0, 0.7, 0.001);
+            let (rms, n) = (d.rms_m, d.points);
             eprintln!("{name} t = {t}: RMS {:.2} mm over {n} points", 1e3 * rms);
             assert!(n > 600, "{name} t = {t}: the surfaces overlap on {n} points");
             assert!(rms < bound_mm * 1e-3, "{name} t = {t}: RMS {:.2} mm", 1e3 * rms);

@@ -97,7 +97,8 @@ fn coarse_gate_runs_through_interfoam_like_its_committed_reference() {
         let name = format!("{}.csv", isph::output::time_label(t));
         let a = compare::profile::read_isolines(&out.join("surface").join(&name)).unwrap();
         let b = compare::profile::read_isolines(&reference.join("surface").join(&name)).unwrap();
-        let (rms, n) = compare::profile::rms_difference(&a, &b, 0.0, 0.7, 0.001);
+        let d = compare::profile::height_difference(&a, &b, 0.0, 0.7, 0.001);
+        let (rms, n) = (d.rms_m, d.points);
         assert!(n > 500, "t = {t}: profiles overlap on {n} points only");
         // the same OpenFOAM build on the same case is deterministic in serial; a tenth of a cell
         // (0.5 mm) leaves room for another CPU's floating point, and catches any change of the

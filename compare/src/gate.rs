@@ -4,7 +4,7 @@
 
 use crate::data::Dataset;
 use crate::plot::{xy_chart, Series, Style, PALETTE};
-use crate::profile::{profile, read_isolines, rms_difference};
+use crate::profile::{height_difference, polyline_distance, profile, read_isolines};
 use crate::vof::VofResult;
 use crate::CompareError;
 use isph::run::Summary;
@@ -17,13 +17,43 @@ pub const PROFILE_TIMES: [f64; 2] = [0.12, 0.19];
 /// Grid step of the profile comparison [m].
 pub const PROFILE_STEP_M: f64 = 0.001;
 
-/// RMS difference of the ISPH and VOF surfaces at one time.
+/// Differences of the ISPH and VOF surfaces at one time.
 #[derive(Debug, Clone)]
 pub struct ProfileDifference {
     pub scene: String,
     pub t_s: f64,
+    /// RMS of eta_ISPH - eta_VOF [m].
     pub rms_m: f64,
+    /// Largest |eta_ISPH - eta_VOF| [m].
+    pub max_m: f64,
+    /// Grid points of the eta comparison.
     pub points: usize,
+    /// Mean symmetric distance of the whole isolines [m] (meaningful where eta is not).
+    pub mean_distance_m: f64,
+    /// Hausdorff distance of the whole isolines [m].
+    pub hausdorff_m: f64,
+}
+
+/// All differences of two surface files' isolines, eta on [x0, x1].
+pub fn difference(
+    scene: &str,
+    t: f64,
+    a: &[Vec<(f64, f64)>],
+    b: &[Vec<(f64, f64)>],
+    x0: f64,
+    x1: f64,
+) -> ProfileDifference {
+    let h = height_difference(a, b, x0, x1, PROFILE_STEP_M);
+    let d = polyline_distance(a, b, PROFILE_STEP_M);
+    ProfileDifference {
+        scene: scene.to_string(),
+        t_s: t,
+        rms_m: h.rms_m,
+        max_m: h.max_m,
+        points: h.points,
+        mean_distance_m: d.map_or(f64::NAN, |d| d.mean_symmetric_m),
+        hausdorff_m: d.map_or(f64::NAN, |d| d.hausdorff_m),
+    }
 }
 
 pub struct GateReport {
@@ -36,8 +66,8 @@ fn surface_file(dir: &Path, t: f64) -> PathBuf {
     dir.join("surface").join(format!("{}.csv", isph::output::time_label(t)))
 }
 
-/// The x range the tank spans [m].
-fn tank_x(scene: &Scene) -> (f64, f64) {
+/// The x range the walls span [m].
+pub fn tank_x(scene: &Scene) -> (f64, f64) {
     let xs = scene.walls.iter().flat_map(|w| w.points_m.iter().map(|p| p[0]));
     xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
 }
@@ -57,13 +87,7 @@ pub fn report(
     for (k, &t) in PROFILE_TIMES.iter().enumerate() {
         let a = read_isolines(&surface_file(isph_dir, t))?;
         let b = read_isolines(&surface_file(&vof.dir, t))?;
-        let (rms, n) = rms_difference(&a, &b, x0, x1, PROFILE_STEP_M);
-        differences.push(ProfileDifference {
-            scene: name.clone(),
-            t_s: t,
-            rms_m: rms,
-            points: n,
-        });
+        differences.push(difference(name, t, &a, &b, x0, x1));
         series.push(Series {
             label: format!("ISPH, t = {t} s"),
             points: profile(&a, x0, x1, PROFILE_STEP_M),

@@ -61,21 +61,43 @@ pub fn profile(lines: &[Vec<(f64, f64)>], x_min: f64, x_max: f64, step: f64) -> 
         .collect()
 }
 
-/// RMS of eta_a - eta_b over the grid points where both are defined [m], and their number.
-pub fn rms_difference(a: &[Vec<(f64, f64)>], b: &[Vec<(f64, f64)>], x_min: f64, x_max: f64, step: f64) -> (f64, usize) {
+/// eta_a - eta_b over the grid points where both are defined.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeightDifference {
+    /// RMS [m] (NaN without common points).
+    pub rms_m: f64,
+    /// Largest |eta_a - eta_b| [m].
+    pub max_m: f64,
+    /// Grid points where both have a surface.
+    pub points: usize,
+}
+
+/// RMS and max of eta_a - eta_b on the grid x_min, x_min + step, ..., x_max.
+pub fn height_difference(
+    a: &[Vec<(f64, f64)>],
+    b: &[Vec<(f64, f64)>],
+    x_min: f64,
+    x_max: f64,
+    step: f64,
+) -> HeightDifference {
     let n = ((x_max - x_min) / step).floor() as usize;
-    let (mut sum, mut count) = (0.0, 0usize);
+    let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0usize);
     for k in 0..=n {
         let x = x_min + k as f64 * step;
         if let (Some(ya), Some(yb)) = (elevation(a, x), elevation(b, x)) {
             sum += (ya - yb).powi(2);
+            max = max.max((ya - yb).abs());
             count += 1;
         }
     }
-    if count == 0 {
-        (f64::NAN, 0)
-    } else {
-        ((sum / count as f64).sqrt(), count)
+    HeightDifference {
+        rms_m: if count == 0 {
+            f64::NAN
+        } else {
+            (sum / count as f64).sqrt()
+        },
+        max_m: if count == 0 { f64::NAN } else { max },
+        points: count,
     }
 }
 
@@ -103,10 +125,78 @@ pub fn compare_dirs(a: &Path, b: &Path, step: f64) -> Result<Vec<(f64, f64, usiz
         let lb = read_isolines(&b.join("surface").join(&name))?;
         let xs = la.iter().chain(&lb).flatten().map(|p| p.0);
         let (lo, hi) = xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), x| (l.min(x), h.max(x)));
-        let (rms, n) = rms_difference(&la, &lb, lo, hi, step);
-        out.push((t, rms, n));
+        let d = height_difference(&la, &lb, lo, hi, step);
+        out.push((t, d.rms_m, d.points));
     }
     Ok(out)
+}
+
+/// Points along polylines at most `step` apart (every vertex kept) [m].
+fn resample(lines: &[Vec<(f64, f64)>], step: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for l in lines {
+        if let Some(&first) = l.first() {
+            out.push(first);
+        }
+        for s in l.windows(2) {
+            let ((x0, y0), (x1, y1)) = (s[0], s[1]);
+            let n = ((x1 - x0).hypot(y1 - y0) / step).ceil().max(1.0) as usize;
+            out.extend((1..=n).map(|k| {
+                let t = k as f64 / n as f64;
+                (x0 + t * (x1 - x0), y0 + t * (y1 - y0))
+            }));
+        }
+    }
+    out
+}
+
+/// Distance from a point to the nearest segment (or lone point) of `lines` [m].
+fn distance_to(lines: &[Vec<(f64, f64)>], p: (f64, f64)) -> f64 {
+    let mut best = f64::INFINITY;
+    for l in lines {
+        if l.len() == 1 {
+            best = best.min((p.0 - l[0].0).hypot(p.1 - l[0].1));
+        }
+        for s in l.windows(2) {
+            let ((x0, y0), (x1, y1)) = (s[0], s[1]);
+            let (dx, dy) = (x1 - x0, y1 - y0);
+            let len2 = dx * dx + dy * dy;
+            let t = if len2 > 0.0 {
+                (((p.0 - x0) * dx + (p.1 - y0) * dy) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            best = best.min((p.0 - x0 - t * dx).hypot(p.1 - y0 - t * dy));
+        }
+    }
+    best
+}
+
+/// Distances between two sets of whole polylines, which stay meaningful where a surface
+/// overturns (the roller of a jump) and eta(x) is not a function.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolylineDistance {
+    /// (mean over A of d(a, B) + mean over B of d(b, A)) / 2 [m].
+    pub mean_symmetric_m: f64,
+    /// max(max over A of d(a, B), max over B of d(b, A)) [m].
+    pub hausdorff_m: f64,
+}
+
+/// Mean symmetric and Hausdorff distances, both polylines sampled every `step` [m] along their
+/// length; None if either is empty.
+pub fn polyline_distance(a: &[Vec<(f64, f64)>], b: &[Vec<(f64, f64)>], step: f64) -> Option<PolylineDistance> {
+    let (pa, pb) = (resample(a, step), resample(b, step));
+    if pa.is_empty() || pb.is_empty() {
+        return None;
+    }
+    let da: Vec<f64> = pa.iter().map(|&p| distance_to(b, p)).collect();
+    let db: Vec<f64> = pb.iter().map(|&p| distance_to(a, p)).collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    Some(PolylineDistance {
+        mean_symmetric_m: 0.5 * (mean(&da) + mean(&db)),
+        hausdorff_m: max(&da).max(max(&db)),
+    })
 }
 
 #[cfg(test)]
@@ -125,11 +215,48 @@ mod tests {
     }
 
     #[test]
+    fn a_sloped_line_and_its_shifted_copy() {
+        // y = 0.1 + 0.5 x and the same line 3 mm higher: eta differs by 3 mm everywhere; the
+        // perpendicular distance is 3 mm cos(atan 0.5) = 2.683 mm, except near the ends, where
+        // the shorter overhang adds up to the 3 mm vertical offset
+        let a = vec![vec![(0.0, 0.1), (1.0, 0.6)]];
+        let b = vec![vec![(0.0, 0.103), (1.0, 0.603)]];
+        let h = height_difference(&a, &b, 0.0, 1.0, 0.01);
+        assert!((h.rms_m - 0.003).abs() < 1e-12 && (h.max_m - 0.003).abs() < 1e-12);
+        let d = polyline_distance(&a, &b, 0.001).unwrap();
+        let perp = 0.003 / (1.0f64 + 0.25).sqrt();
+        assert!((d.mean_symmetric_m - perp).abs() < 0.01 * perp, "{d:?}");
+        assert!(d.hausdorff_m >= perp && d.hausdorff_m <= 0.003 + 1e-12, "{d:?}");
+    }
+
+    #[test]
+    fn an_overturning_curve() {
+        // a circle of radius 0.1 (a roller) against the same circle 2 mm larger: eta sees only
+        // the top, the polyline distances see the whole curve, 2 mm everywhere
+        let circle = |r: f64| -> Vec<Vec<(f64, f64)>> {
+            vec![(0..=720)
+                .map(|k| {
+                    let a = k as f64 * std::f64::consts::PI / 360.0;
+                    (0.5 + r * a.cos(), 0.2 + r * a.sin())
+                })
+                .collect()]
+        };
+        let (a, b) = (circle(0.1), circle(0.102));
+        let d = polyline_distance(&a, &b, 0.0005).unwrap();
+        // chords of a 720-gon sit 0.1 (1 - cos(pi/720)) = 1e-6 m inside the circle
+        assert!((d.mean_symmetric_m - 0.002).abs() < 2e-6, "{d:?}");
+        assert!((d.hausdorff_m - 0.002).abs() < 2e-6, "{d:?}");
+        // eta: the top of both circles, 2 mm apart at x = 0.5
+        assert!((elevation(&b, 0.5).unwrap() - elevation(&a, 0.5).unwrap() - 0.002).abs() < 1e-6);
+        assert!(polyline_distance(&a, &[], 0.001).is_none());
+    }
+
+    #[test]
     fn rms_of_a_shifted_profile_is_the_shift() {
         let a = vec![vec![(0.0, 0.1), (1.0, 0.2)]];
         let b = vec![vec![(0.0, 0.103), (1.0, 0.203)]];
-        let (rms, n) = rms_difference(&a, &b, 0.0, 1.0, 0.01);
-        assert_eq!(n, 101);
-        assert!((rms - 0.003).abs() < 1e-12);
+        let h = height_difference(&a, &b, 0.0, 1.0, 0.01);
+        assert_eq!(h.points, 101);
+        assert!((h.rms_m - 0.003).abs() < 1e-12);
     }
 }

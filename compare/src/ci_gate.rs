@@ -1,0 +1,135 @@
+//! The CI gate: the paper's mud scenes at a coarse spacing against their committed VOF
+//! references, with every threshold in [`LIMITS`] and its justification beside it.
+//!
+//! Coarse means 1.5 times the scene's spacing (4.2 mm for the gates, 6.75 mm for the dam break),
+//! so the gate costs about 20 s of CI. A run that fails (an instability the solver stops on) fails
+//! the gate too.
+
+use crate::front::{interpolate, read_front};
+use crate::gate::{difference, PROFILE_TIMES};
+use crate::profile::read_isolines;
+use crate::CompareError;
+use isph::run::run_with;
+use isph::Scene;
+use std::path::Path;
+
+/// Spacing of the gate runs relative to the scene's.
+pub const COARSE_DX_FACTOR: f64 = 1.5;
+
+/// What a limit bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// RMS of eta_ISPH - eta_VOF at the gate's profile times [m].
+    SurfaceRms,
+    /// |x_ISPH - x_VOF| / (x_VOF - x_VOF(0)), the front error relative to the distance the VOF
+    /// front has travelled, at 0.2, 0.4 and 0.6 s [-].
+    FrontError,
+}
+
+/// One threshold of the gate.
+#[derive(Debug, Clone, Copy)]
+pub struct Limit {
+    pub scene: &'static str,
+    pub quantity: Quantity,
+    pub limit: f64,
+    pub why: &'static str,
+}
+
+/// Every threshold of the CI gate. Measured at the coarse spacing on 2026-12-13 against the
+/// committed 2.5 mm interFoam references; the faults that must trip them are in tests/ci_gate.rs.
+pub const LIMITS: [Limit; 3] = [
+    Limit {
+        scene: "gate_submerged",
+        quantity: Quantity::SurfaceRms,
+        limit: 0.007,
+        why: "measured 4.5 and 5.2 mm at 0.12 and 0.19 s; the VOF reference itself moves by up to \
+              2.1 mm between 5 and 2.5 mm cells; 7 mm is a third above the worst measured value",
+    },
+    Limit {
+        scene: "gate_regular",
+        quantity: Quantity::SurfaceRms,
+        limit: 0.0045,
+        why: "measured 3.0 and 3.0 mm; VOF 5 vs 2.5 mm moves by up to 2.3 mm; 4.5 mm is half as \
+              much again",
+    },
+    Limit {
+        scene: "dambreak_mud",
+        quantity: Quantity::FrontError,
+        limit: 0.06,
+        why: "measured 2.7, 0.6 and 0.5 % of the distance travelled at 0.2, 0.4 and 0.6 s (ISPH \
+              ahead; 5.2 % at 0.2 s at the paper's spacing); 6 % fails a front that is off by more \
+              than 3 cm at 0.6 s",
+    },
+];
+
+/// One checked value.
+#[derive(Debug, Clone)]
+pub struct GateRow {
+    pub scene: String,
+    pub quantity: Quantity,
+    pub t_s: f64,
+    pub value: f64,
+    pub limit: f64,
+    pub passed: bool,
+}
+
+/// The scene at the gate's coarse spacing.
+pub fn coarse(scene: Scene) -> Result<Scene, CompareError> {
+    let dx = scene.numerics.dx_m * COARSE_DX_FACTOR;
+    Ok(isph::run::apply_overrides(
+        scene,
+        &isph::run::RunOptions {
+            dx_m: Some(dx),
+            t_end_s: None,
+            quiet: true,
+        },
+    )?)
+}
+
+/// Runs `scene` as given (already coarse, possibly altered by a test) into `out` and checks it
+/// against `data/reference/<name>/`. Err only for missing references; a failed run is a row
+/// that did not pass.
+pub fn check(scene: Scene, data: &Path, out: &Path) -> Result<Vec<GateRow>, CompareError> {
+    let name = scene.name.clone();
+    let limit = LIMITS
+        .iter()
+        .find(|l| l.scene == name)
+        .ok_or_else(|| CompareError::Vof(format!("the CI gate has no limit for scene {name}")))?;
+    let reference = data.join("reference").join(&name);
+    let row = |t: f64, value: f64| GateRow {
+        scene: name.clone(),
+        quantity: limit.quantity,
+        t_s: t,
+        value,
+        limit: limit.limit,
+        passed: value.is_finite() && value <= limit.limit,
+    };
+    let (x0, x1) = crate::gate::tank_x(&scene);
+    if let Err(e) = run_with(scene, out, true) {
+        eprintln!("CI gate: {name} failed to run: {e}");
+        return Ok(vec![row(f64::NAN, f64::NAN)]);
+    }
+    let mut rows = Vec::new();
+    match limit.quantity {
+        Quantity::SurfaceRms => {
+            for t in PROFILE_TIMES {
+                let file = format!("{}.csv", isph::output::time_label(t));
+                let a = read_isolines(&out.join("surface").join(&file))?;
+                let b = read_isolines(&reference.join("surface").join(&file))?;
+                rows.push(row(t, difference(&name, t, &a, &b, x0, x1).rms_m));
+            }
+        }
+        Quantity::FrontError => {
+            let (isph, vof) = (read_front(out)?, read_front(&reference)?);
+            let start = vof.first().map_or(f64::NAN, |p| p.1);
+            for t in [0.2, 0.4, 0.6] {
+                let e = match (interpolate(&isph, t), interpolate(&vof, t)) {
+                    (Some(a), Some(b)) => (a - b).abs() / (b - start),
+                    _ => f64::NAN,
+                };
+                rows.push(row(t, e));
+            }
+        }
+    }
+    Ok(rows)
+}
