@@ -34,6 +34,39 @@ fn quick_reproduce_writes_report_figures_and_tables() {
         assert!(d.rms_m.is_finite() && d.points > 100, "{d:?}");
     }
     assert!(r.vof_sources.iter().all(|(_, s)| *s == "committed"));
+    // the error table: one row per scene, reference, quantity and time
+    let table = std::fs::read_to_string(out.join("errors.csv")).unwrap();
+    assert_eq!(table.lines().count(), 1 + r.errors.len());
+    let count = |scene: &str, quantity: &str| {
+        r.errors
+            .iter()
+            .filter(|e| e.scene == scene && e.quantity == quantity)
+            .count()
+    };
+    for gate in ["gate_submerged", "gate_regular"] {
+        for q in [
+            "surface_rms",
+            "surface_max",
+            "isoline_mean_distance",
+            "isoline_hausdorff",
+        ] {
+            assert_eq!(count(gate, q), 2, "{gate} {q}: one row per profile time");
+        }
+    }
+    // quick mode runs the mud to 0.5 s: fronts at 0.1-0.5 s against VOF, and the Ritter bound
+    // at the four times before 0.48 s
+    assert_eq!(count("dambreak_mud", "front_error_of_travel"), 5);
+    assert_eq!(count("dambreak_mud", "bound_minus_front"), 4);
+    assert!(r.errors.iter().all(|e| e.value.is_finite()), "every error is a number");
+    let mut keys: Vec<_> = r
+        .errors
+        .iter()
+        .map(|e| (&e.scene, &e.reference, e.quantity, e.t.to_bits()))
+        .collect();
+    keys.sort();
+    let n = keys.len();
+    keys.dedup();
+    assert_eq!(keys.len(), n, "no row twice");
     assert!(report.contains("Mud dam break"), "report has the mud dam break");
     let csv = std::fs::read_to_string(out.join("front_errors.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + r.front_errors.len());

@@ -31,6 +31,9 @@ pub fn ritter_front(t: f64) -> f64 {
 pub struct MudReport {
     pub figures: Vec<PathBuf>,
     pub markdown: String,
+    /// Front against the Ritter bound (margin, while valid) and against VOF (error of the
+    /// distance travelled).
+    pub errors: Vec<crate::errors::ErrorRow>,
 }
 
 pub fn report(
@@ -109,8 +112,33 @@ pub fn report(
         "| t [s] | x_front ISPH [m] | x_front VOF [m] | Ritter bound [m] | below the bound |\n|---:|---:|---:|---:|---|"
     )
     .unwrap();
+    let mut errors = Vec::new();
+    let row = |reference: String, quantity, t, value, unit| crate::errors::ErrorRow {
+        scene: "dambreak_mud".into(),
+        reference,
+        quantity,
+        t,
+        value,
+        unit,
+    };
     for t in [0.1, 0.2, 0.3, 0.4, 0.5, 0.6] {
         if let Some(x) = interpolate(&front, t) {
+            if t < t_valid {
+                errors.push(row(
+                    "Ritter bound".into(),
+                    "bound_minus_front",
+                    t,
+                    ritter_front(t) - x,
+                    "m",
+                ));
+            }
+            if let (Some(v), Some(f)) = (vof, &vof_front) {
+                if let (Some(xv), Some(&(_, x0))) = (interpolate(f, t), f.first()) {
+                    let reference = format!("VOF interFoam ({})", v.source);
+                    errors.push(row(reference.clone(), "front_error", t, x - xv, "m"));
+                    errors.push(row(reference, "front_error_of_travel", t, (x - xv) / (xv - x0), "1"));
+                }
+            }
             let bound = if t < t_valid {
                 format!("{:.3}", ritter_front(t))
             } else {
@@ -209,5 +237,9 @@ pub fn report(
         )?);
         writeln!(md, "![{key}](figures/{key}_dambreak_mud.png)\n").unwrap();
     }
-    Ok(MudReport { figures, markdown: md })
+    Ok(MudReport {
+        figures,
+        markdown: md,
+        errors,
+    })
 }

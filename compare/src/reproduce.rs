@@ -52,6 +52,8 @@ pub struct Report {
     pub profile_differences: Vec<crate::gate::ProfileDifference>,
     /// (scene, "live" or "committed") of every VOF reference used.
     pub vof_sources: Vec<(String, &'static str)>,
+    /// Every row of errors.csv.
+    pub errors: Vec<crate::errors::ErrorRow>,
 }
 
 fn say(opts: &Options, msg: &str) {
@@ -236,6 +238,7 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     let mud = crate::mud::report(&data, &run_dir, &figs, &s, &sim, Some(&vof))?;
     figures.extend(mud.figures);
     md.push_str(&mud.markdown);
+    let mut errors = mud.errors;
     summaries.push(s);
 
     // mud under a gate, paper case 4b
@@ -252,6 +255,24 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         let g = crate::gate::report(&scene, &run_dir, &vof, &figs, &s)?;
         figures.extend(g.figures);
         md.push_str(&g.markdown);
+        let reference = format!("VOF interFoam ({})", vof.source);
+        for d in &g.differences {
+            for (quantity, value) in [
+                ("surface_rms", d.rms_m),
+                ("surface_max", d.max_m),
+                ("isoline_mean_distance", d.mean_distance_m),
+                ("isoline_hausdorff", d.hausdorff_m),
+            ] {
+                errors.push(crate::errors::ErrorRow {
+                    scene: name.clone(),
+                    reference: reference.clone(),
+                    quantity,
+                    t: d.t_s,
+                    value,
+                    unit: "m",
+                });
+            }
+        }
         profile_differences.extend(g.differences);
         summaries.push(s);
     }
@@ -286,6 +307,22 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         .unwrap();
     }
     isph::output::write_atomic(&opts.out.join("front_errors.csv"), csv.as_bytes())?;
+    let water_rows = front_errors.iter().map(|(scene, e)| crate::errors::ErrorRow {
+        scene: scene.clone(),
+        reference: e.reference.clone(),
+        quantity: "front_relative_error_at_T",
+        t: e.t_nondim,
+        value: e.relative_error,
+        unit: "1",
+    });
+    let errors: Vec<_> = water_rows.chain(errors).collect();
+    crate::errors::write_csv(&opts.out.join("errors.csv"), &errors)?;
+    writeln!(
+        md,
+        "\nAll error values: `errors.csv` ({} rows: scene, reference, quantity, time).",
+        errors.len()
+    )
+    .unwrap();
     let report = opts.out.join("report.md");
     isph::output::write_atomic(&report, md.as_bytes())?;
     say(opts, &format!("wrote {}", report.display()));
@@ -297,6 +334,7 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         summaries,
         profile_differences,
         vof_sources,
+        errors,
     })
 }
 
