@@ -25,10 +25,11 @@ fn quick_reproduce_writes_report_figures_and_tables() {
             assert!(report.contains(&name), "report shows {name}");
         }
     }
-    // water: two front figures, each as PNG and SVG; mud: front and density error (PNG and
-    // SVG) and three particle panels (PNG); each gate: surface overlay and density error (PNG
-    // and SVG)
-    assert_eq!(r.figures.len(), 4 + 4 + 3 + 2 * 4);
+    // water: two front figures, PNG and SVG (4). Mud (quick: to 0.5 s): front, density error and
+    // the surface against VOF, PNG and SVG (6), velocity vectors, pressure and turbulence
+    // parameter at 0.2 and 0.4 s (6 PNG). Each gate: surface overlay and density error, PNG and
+    // SVG (4), and the three particle panels at 0.12 and 0.19 s (6 PNG).
+    assert_eq!(r.figures.len(), 4 + (6 + 6) + 2 * (4 + 6));
     assert_eq!(r.profile_differences.len(), 4, "two gates at two times");
     for d in &r.profile_differences {
         assert!(d.rms_m.is_finite() && d.points > 100, "{d:?}");

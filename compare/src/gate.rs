@@ -3,7 +3,8 @@
 //! against time (Fig. 16).
 
 use crate::data::Dataset;
-use crate::plot::{xy_chart, Series, Style, PALETTE};
+use crate::fields::read_particles;
+use crate::plot::{particle_chart, vector_chart, xy_chart, Series, Style, PALETTE};
 use crate::profile::{height_difference, polyline_distance, profile, read_isolines};
 use crate::vof::VofResult;
 use crate::CompareError;
@@ -72,19 +73,21 @@ pub fn tank_x(scene: &Scene) -> (f64, f64) {
     xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
 }
 
-/// Overlays, RMS differences and the density-error figure of one gate scene.
-pub fn report(
+/// The ISPH and VOF free surfaces of `scene` at `times` overlaid in one figure
+/// (`surface_<name>`), with the scene's plates drawn, and their differences.
+pub fn surface_overlay(
     scene: &Scene,
     isph_dir: &Path,
     vof: &VofResult,
+    times: &[f64],
     figs: &Path,
-    s: &Summary,
-) -> Result<GateReport, CompareError> {
+    title: &str,
+) -> Result<(Vec<PathBuf>, Vec<ProfileDifference>), CompareError> {
     let name = &scene.name;
     let (x0, x1) = tank_x(scene);
     let mut series = Vec::new();
     let mut differences = Vec::new();
-    for (k, &t) in PROFILE_TIMES.iter().enumerate() {
+    for (k, &t) in times.iter().enumerate() {
         let a = read_isolines(&surface_file(isph_dir, t))?;
         let b = read_isolines(&surface_file(&vof.dir, t))?;
         differences.push(difference(name, t, &a, &b, x0, x1));
@@ -92,16 +95,15 @@ pub fn report(
             label: format!("ISPH, t = {t} s"),
             points: profile(&a, x0, x1, PROFILE_STEP_M),
             style: Style::Line,
-            color: PALETTE[2 * k],
+            color: PALETTE[(2 * k) % PALETTE.len()],
         });
         series.push(Series {
             label: format!("VOF ({}), t = {t} s", vof.source),
             points: profile(&b, x0, x1, PROFILE_STEP_M),
             style: Style::Line,
-            color: PALETTE[2 * k + 1],
+            color: PALETTE[(2 * k + 1) % PALETTE.len()],
         });
     }
-    // the gate, for orientation
     for w in scene
         .walls
         .iter()
@@ -110,20 +112,138 @@ pub fn report(
         let half = 0.5 * w.thickness_m.unwrap_or(0.0);
         let x = w.points_m[0][0];
         let y0 = w.points_m.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min) - half;
+        let y1 = w.points_m.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max);
         series.push(Series {
             label: "gate".into(),
-            points: vec![(x - half, 0.2), (x - half, y0), (x + half, y0), (x + half, 0.2)],
+            points: vec![(x - half, y1), (x - half, y0), (x + half, y0), (x + half, y1)],
             style: Style::Line,
             color: plotters::style::RGBColor(0, 0, 0),
         });
     }
-    let stem = figs.join(format!("surface_{name}"));
-    let mut figures = xy_chart(
-        &stem,
-        &format!("{name}: free surface, ISPH against VOF (paper Figs. 8, 9)"),
+    let figures = xy_chart(
+        &figs.join(format!("surface_{name}")),
+        title,
         "x [m]",
         "free-surface elevation [m]",
         &series,
+    )?;
+    Ok((figures, differences))
+}
+
+/// Markdown table of surface differences, with the definitions under it.
+pub fn difference_table(differences: &[ProfileDifference]) -> String {
+    let mut md = String::from(
+        "| t [s] | RMS(eta ISPH - eta VOF) [mm] | max [mm] | grid points | mean distance of the isolines [mm] | Hausdorff [mm] |\n|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for d in differences {
+        writeln!(
+            md,
+            "| {:.2} | {:.2} | {:.1} | {} | {:.2} | {:.1} |",
+            d.t_s,
+            1e3 * d.rms_m,
+            1e3 * d.max_m,
+            d.points,
+            1e3 * d.mean_distance_m,
+            1e3 * d.hausdorff_m
+        )
+        .unwrap();
+    }
+    writeln!(
+        md,
+        "\neta is the elevation of the uppermost surface on a {PROFILE_STEP_M} m grid; the distances compare the whole isolines, which also see overturning parts and the contact with walls.\n"
+    )
+    .unwrap();
+    md
+}
+
+/// Velocity vectors, pressure and (with LES) the turbulence parameter of the ISPH particles at
+/// each time, from `fields/t_<t>.vtu`, over `extent`; with their Markdown.
+pub fn field_panels(
+    name: &str,
+    isph_dir: &Path,
+    times: &[f64],
+    extent: ((f64, f64), (f64, f64)),
+    figs: &Path,
+) -> Result<(Vec<PathBuf>, String), CompareError> {
+    let mut figures = Vec::new();
+    let mut md = String::new();
+    let ((ex0, ex1), (ey0, ey1)) = extent;
+    let inside = |p: &(f64, f64)| p.0 >= ex0 && p.0 <= ex1 && p.1 >= ey0 && p.1 <= ey1;
+    for &t in times {
+        let f = read_particles(
+            &isph_dir
+                .join("fields")
+                .join(format!("{}.vtu", isph::output::time_label(t))),
+        )?;
+        // no dot in a figure name: the extension is set on the stem
+        let label = format!("t{:04.0}ms", 1e3 * t);
+        // about 900 arrows: one particle in k
+        let k = (f.pos.iter().filter(|p| inside(p)).count() / 900).max(1);
+        let arrows: Vec<(f64, f64, f64, f64)> = f
+            .pos
+            .iter()
+            .zip(&f.vel)
+            .filter(|(p, _)| inside(p))
+            .step_by(k)
+            .map(|(p, v)| (p.0, p.1, v.0, v.1))
+            .collect();
+        let stem = figs.join(format!("velocity_{name}_{label}"));
+        figures.push(vector_chart(
+            &stem,
+            &format!("{name} at t = {t} s: velocity (paper Figs. 10, 11)"),
+            &arrows,
+            0.02,
+            extent,
+        )?);
+        writeln!(md, "![velocity {t}](figures/velocity_{name}_{label}.png)\n").unwrap();
+        for (key, field, caption) in [
+            ("pressure", "pressure", "pressure [Pa] (paper Figs. 12, 13)"),
+            (
+                "turbulence",
+                "turbulence_parameter",
+                "turbulence parameter mu_t / mu (Eq. 8, paper Figs. 14, 15)",
+            ),
+        ] {
+            let Some(values) = f.scalars.get(field) else { continue };
+            let pts: Vec<(f64, f64, f64)> = f
+                .pos
+                .iter()
+                .zip(values)
+                .filter(|(p, _)| inside(p))
+                .map(|(p, &v)| (p.0, p.1, v))
+                .collect();
+            let lo = pts.iter().map(|p| p.2).fold(f64::INFINITY, f64::min);
+            let hi = pts.iter().map(|p| p.2).fold(f64::NEG_INFINITY, f64::max);
+            let stem = figs.join(format!("{key}_{name}_{label}"));
+            figures.push(particle_chart(
+                &stem,
+                &format!("{name} at t = {t} s: {caption}"),
+                &pts,
+                (lo, hi),
+                extent,
+            )?);
+            writeln!(md, "![{key} {t}](figures/{key}_{name}_{label}.png)\n").unwrap();
+        }
+    }
+    Ok((figures, md))
+}
+
+/// Overlays, differences, particle fields and the density-error figure of one gate scene.
+pub fn report(
+    scene: &Scene,
+    isph_dir: &Path,
+    vof: &VofResult,
+    figs: &Path,
+    s: &Summary,
+) -> Result<GateReport, CompareError> {
+    let name = &scene.name;
+    let (mut figures, differences) = surface_overlay(
+        scene,
+        isph_dir,
+        vof,
+        &PROFILE_TIMES,
+        figs,
+        &format!("{name}: free surface, ISPH against VOF (paper Figs. 8, 9)"),
     )?;
     let mut md = String::new();
     writeln!(md, "## {} (`{name}.toml`)\n", scene.description).unwrap();
@@ -134,14 +254,7 @@ pub fn report(
     )
     .unwrap();
     writeln!(md, "![surface](figures/surface_{name}.png)\n").unwrap();
-    writeln!(
-        md,
-        "| t [s] | RMS(eta ISPH - eta VOF) [mm] | grid points |\n|---:|---:|---:|"
-    )
-    .unwrap();
-    for d in &differences {
-        writeln!(md, "| {:.2} | {:.2} | {} |", d.t_s, 1e3 * d.rms_m, d.points).unwrap();
-    }
+    md.push_str(&difference_table(&differences));
     let derr = Dataset::read(&isph_dir.join("density_error.csv"))?;
     let ed: Vec<(f64, f64)> = derr.rows.iter().map(|r| (r[0], 100.0 * r[1])).collect();
     figures.extend(xy_chart(
@@ -164,6 +277,10 @@ pub fn report(
         s.mass_drift
     )
     .unwrap();
+    let (x0, x1) = tank_x(scene);
+    let (panels, panel_md) = field_panels(name, isph_dir, &PROFILE_TIMES, ((x0, x1.min(0.45)), (0.0, 0.16)), figs)?;
+    figures.extend(panels);
+    md.push_str(&panel_md);
     Ok(GateReport {
         figures,
         markdown: md,

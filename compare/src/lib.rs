@@ -2,7 +2,7 @@
 //! `front.csv`, `surface/`, `fields/`), digitised experiments with provenance headers, compares
 //! them and draws the figures.
 //!
-//! Module map: `ci_gate` (the CI thresholds and their check), `data` (CSV with `#` provenance lines), `errors` (the report's error table), `front` (front histories and their
+//! Module map: `ci_gate` (the CI thresholds and their check), `data` (CSV with `#` provenance lines), `errors` (the report's error table), `fields` (particles from VTU), `front` (front histories and their
 //! errors), `cases` (the validation cases: scene, scales, references), `plot` (figures),
 //! `profile` (free-surface elevation and RMS differences), `vof` (live or committed VOF
 //! reference), `gate` (paper case 4b), `reproduce` (the README's main job).
@@ -11,6 +11,7 @@ pub mod cases;
 pub mod ci_gate;
 pub mod data;
 pub mod errors;
+pub mod fields;
 pub mod front;
 pub mod gate;
 pub mod mud;

@@ -8,7 +8,7 @@
 
 use crate::data::Dataset;
 use crate::front::{interpolate, read_front};
-use crate::plot::{particle_chart, xy_chart, Series, Style, PALETTE};
+use crate::plot::{xy_chart, Series, Style, PALETTE};
 use crate::CompareError;
 use isph::run::Summary;
 use std::fmt::Write;
@@ -34,6 +34,8 @@ pub struct MudReport {
     /// Front against the Ritter bound (margin, while valid) and against VOF (error of the
     /// distance travelled).
     pub errors: Vec<crate::errors::ErrorRow>,
+    /// ISPH against VOF free surfaces at 0.2, 0.4 and 0.6 s.
+    pub surface_differences: Vec<crate::gate::ProfileDifference>,
 }
 
 pub fn report(
@@ -41,9 +43,10 @@ pub fn report(
     run_dir: &Path,
     figs: &Path,
     s: &Summary,
-    sim: &isph::Simulation,
     vof: Option<&crate::vof::VofResult>,
+    scene: Option<&isph::Scene>,
 ) -> Result<MudReport, CompareError> {
+    let mut surface_differences = Vec::new();
     let front = read_front(run_dir)?;
     let vof_front = vof.map(|v| read_front(&v.dir)).transpose()?;
     let t_valid = L0 / (9.81 * H0).sqrt();
@@ -85,6 +88,25 @@ pub fn report(
         )
         .unwrap();
     }
+    let mut overlay_figures = Vec::new();
+    if let (Some(v), Some(scene)) = (vof, scene) {
+        let times: Vec<f64> = [0.2, 0.4, 0.6]
+            .into_iter()
+            .filter(|&t| t <= s.t_reached_s + 1e-9)
+            .collect();
+        let (figs_, diffs) = crate::gate::surface_overlay(
+            scene,
+            run_dir,
+            v,
+            &times,
+            figs,
+            "Mud dam break: free surface, ISPH against VOF (paper Fig. 2)",
+        )?;
+        overlay_figures = figs_;
+        writeln!(md, "![surface](figures/surface_dambreak_mud.png)\n").unwrap();
+        md.push_str(&crate::gate::difference_table(&diffs));
+        surface_differences = diffs;
+    }
     let exp_path = data.join("experiments").join(EXPERIMENT_FILE);
     let experiment = if exp_path.exists() {
         let d = Dataset::read(&exp_path)?;
@@ -99,13 +121,14 @@ pub fn report(
     } else {
         None
     };
-    let mut figures = xy_chart(
+    let mut figures = overlay_figures;
+    figures.extend(xy_chart(
         &figs.join("front_dambreak_mud"),
         "Mud dam break: front position (paper Fig. 3)",
         "t [s]",
         "x_front [m]",
         &series,
-    )?;
+    )?);
     writeln!(md, "![front](figures/front_dambreak_mud.png)\n").unwrap();
     writeln!(
         md,
@@ -209,37 +232,20 @@ pub fn report(
     )
     .unwrap();
 
-    // particles at the end (paper Figs. 4-6 at 0.6 s)
-    let p = &sim.particles;
-    let nf = p.n_fluid;
-    let x_hi = p.pos[..nf].iter().map(|q| q.x).fold(0.0, f64::max) + 0.05;
-    let y_hi = p.pos[..nf].iter().map(|q| q.y).fold(0.0, f64::max) + 0.02;
-    let extent = ((0.0, x_hi), (0.0, y_hi));
-    let fields = sim.viscous_fields_now();
-    let mut panels: Vec<(&str, &str, Vec<f64>)> = vec![
-        ("speed", "speed [m/s]", p.vel[..nf].iter().map(|v| v.norm()).collect()),
-        ("pressure", "pressure [Pa]", p.pressure[..nf].to_vec()),
-    ];
-    if let Some(tp) = fields.as_ref().and_then(|f| f.turbulence_parameter()) {
-        panels.push(("turbulence", "turbulence parameter mu_t / mu (Eq. 8)", tp));
-    }
-    for (key, label, values) in panels {
-        let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let pts: Vec<(f64, f64, f64)> = (0..nf).map(|i| (p.pos[i].x, p.pos[i].y, values[i])).collect();
-        let stem = figs.join(format!("{key}_dambreak_mud"));
-        figures.push(particle_chart(
-            &stem,
-            &format!("Mud dam break at t = {:.2} s: {label}", s.t_reached_s),
-            &pts,
-            (lo, hi),
-            extent,
-        )?);
-        writeln!(md, "![{key}](figures/{key}_dambreak_mud.png)\n").unwrap();
-    }
+    // particles at the output times (paper Figs. 4-6): velocity vectors, pressure, T.P
+    let times: Vec<f64> = [0.2, 0.4, 0.6]
+        .into_iter()
+        .filter(|&t| t <= s.t_reached_s + 1e-9)
+        .collect();
+    let x_hi = front.last().map_or(1.0, |p| p.1) + 0.05;
+    let (panels, panel_md) =
+        crate::gate::field_panels("dambreak_mud", run_dir, &times, ((0.0, x_hi), (0.0, 0.13)), figs)?;
+    figures.extend(panels);
+    md.push_str(&panel_md);
     Ok(MudReport {
         figures,
         markdown: md,
         errors,
+        surface_differences,
     })
 }

@@ -265,3 +265,73 @@ pub fn particle_chart(
     std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))?;
     Ok(path)
 }
+
+/// Velocity vectors: an arrow per entry of `arrows` (x, y, u, v), `scale` metres of arrow per
+/// m/s, coloured by speed (viridis from 0 to the largest), axes in metres at equal scale, PNG.
+pub fn vector_chart(
+    stem: &Path,
+    title: &str,
+    arrows: &[(f64, f64, f64, f64)],
+    scale: f64,
+    extent: ((f64, f64), (f64, f64)),
+) -> Result<PathBuf, CompareError> {
+    register_font();
+    let path = stem.with_extension("png");
+    let tmp = stem.with_extension("partial.png");
+    create_parent(stem)?;
+    let ((x0, x1), (y0, y1)) = extent;
+    let width = 1200u32;
+    let plot_h = ((width as f64 - 120.0) * (y1 - y0) / (x1 - x0)).max(60.0) as u32;
+    let height = plot_h + 130;
+    let err = |e: String| CompareError::Plot {
+        path: path.display().to_string(),
+        message: e,
+    };
+    let top = arrows.iter().map(|a| a.2.hypot(a.3)).fold(0.0, f64::max).max(1e-12);
+    {
+        let root = BitMapBackend::new(&tmp, (width, height)).into_drawing_area();
+        let draw = || -> Result<(), String> {
+            root.fill(&WHITE).map_err(|x| x.to_string())?;
+            let mut chart = ChartBuilder::on(&root)
+                .caption(title, ("sans-serif", 24))
+                .margin(14)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x0..x1, y0..y1)
+                .map_err(|x| x.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc("x [m]")
+                .y_desc("y [m]")
+                .label_style(("sans-serif", 15))
+                .disable_mesh()
+                .draw()
+                .map_err(|x| x.to_string())?;
+            chart
+                .draw_series(arrows.iter().flat_map(|&(x, y, u, v)| {
+                    let c = viridis(u.hypot(v) / top).stroke_width(1);
+                    let (ex, ey) = (x + u * scale, y + v * scale);
+                    // head: two strokes of 30 % of the arrow at +-25 degrees
+                    let (hx, hy) = (-0.3 * u * scale, -0.3 * v * scale);
+                    let (s, k) = (25f64.to_radians().sin(), 25f64.to_radians().cos());
+                    let l = (ex + k * hx - s * hy, ey + s * hx + k * hy);
+                    let r = (ex + k * hx + s * hy, ey - s * hx + k * hy);
+                    [
+                        PathElement::new(vec![(x, y), (ex, ey)], c),
+                        PathElement::new(vec![l, (ex, ey), r], c),
+                    ]
+                }))
+                .map_err(|x| x.to_string())?;
+            let legend = format!(
+                "arrow: {:.3} m per m/s; colour: speed 0 (dark) to {top:.3} m/s (yellow)",
+                scale
+            );
+            root.draw(&Text::new(legend, (70, (height - 22) as i32), ("sans-serif", 16)))
+                .map_err(|x| x.to_string())?;
+            root.present().map_err(|x| x.to_string())
+        };
+        draw().map_err(err)?;
+    }
+    std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))?;
+    Ok(path)
+}

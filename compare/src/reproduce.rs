@@ -234,11 +234,12 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     )?;
     say(opts, &format!("VOF reference of dambreak_mud: {}", vof.source));
     vof_sources.push(("dambreak_mud".to_string(), vof.source));
-    let (s, sim) = run_with(scene, &run_dir, opts.quiet)?;
-    let mud = crate::mud::report(&data, &run_dir, &figs, &s, &sim, Some(&vof))?;
+    let (s, _) = run_with(scene.clone(), &run_dir, opts.quiet)?;
+    let mud = crate::mud::report(&data, &run_dir, &figs, &s, Some(&vof), Some(&scene))?;
     figures.extend(mud.figures);
     md.push_str(&mud.markdown);
     let mut errors = mud.errors;
+    surface_error_rows(&mut errors, &mud.surface_differences, vof.source);
     summaries.push(s);
 
     // mud under a gate, paper case 4b
@@ -255,24 +256,7 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         let g = crate::gate::report(&scene, &run_dir, &vof, &figs, &s)?;
         figures.extend(g.figures);
         md.push_str(&g.markdown);
-        let reference = format!("VOF interFoam ({})", vof.source);
-        for d in &g.differences {
-            for (quantity, value) in [
-                ("surface_rms", d.rms_m),
-                ("surface_max", d.max_m),
-                ("isoline_mean_distance", d.mean_distance_m),
-                ("isoline_hausdorff", d.hausdorff_m),
-            ] {
-                errors.push(crate::errors::ErrorRow {
-                    scene: name.clone(),
-                    reference: reference.clone(),
-                    quantity,
-                    t: d.t_s,
-                    value,
-                    unit: "m",
-                });
-            }
-        }
+        surface_error_rows(&mut errors, &g.differences, vof.source);
         profile_differences.extend(g.differences);
         summaries.push(s);
     }
@@ -336,6 +320,31 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         vof_sources,
         errors,
     })
+}
+
+/// Rows of errors.csv for surface differences against a VOF reference.
+fn surface_error_rows(
+    errors: &mut Vec<crate::errors::ErrorRow>,
+    differences: &[crate::gate::ProfileDifference],
+    source: &str,
+) {
+    for d in differences {
+        for (quantity, value) in [
+            ("surface_rms", d.rms_m),
+            ("surface_max", d.max_m),
+            ("isoline_mean_distance", d.mean_distance_m),
+            ("isoline_hausdorff", d.hausdorff_m),
+        ] {
+            errors.push(crate::errors::ErrorRow {
+                scene: d.scene.clone(),
+                reference: format!("VOF interFoam ({source})"),
+                quantity,
+                t: d.t_s,
+                value,
+                unit: "m",
+            });
+        }
+    }
 }
 
 /// The series of one front figure and the error points against every reference.
