@@ -1,8 +1,10 @@
-//! The error table of a report: one row per scene, reference, quantity and time, written as
-//! `errors.csv` (columns `scene, reference, quantity, t, value, unit`; t is in seconds, or the
-//! dimensionless T = t sqrt(2 g / L) for the water dam breaks, as the quantity name says).
+//! The error table of a report: one row per scene, reference, quantity and time, held as a
+//! polars DataFrame and written as `errors.csv` (columns `scene, reference, quantity, t, value,
+//! unit`; t is in seconds, or the dimensionless T = t sqrt(2 g / L) for the water dam breaks, as
+//! the quantity name says).
 
 use crate::CompareError;
+use polars::prelude::*;
 use std::path::Path;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -15,30 +17,68 @@ pub struct ErrorRow {
     pub unit: &'static str,
 }
 
-/// Writes the rows to `path`, whole or not at all.
+/// The rows as a DataFrame.
+pub fn frame(rows: &[ErrorRow]) -> Result<DataFrame, CompareError> {
+    let text = |f: fn(&ErrorRow) -> &str| rows.iter().map(f).collect::<Vec<_>>();
+    df!(
+        "scene" => text(|r| &r.scene),
+        "reference" => text(|r| &r.reference),
+        "quantity" => text(|r| r.quantity),
+        "t" => rows.iter().map(|r| r.t).collect::<Vec<_>>(),
+        "value" => rows.iter().map(|r| r.value).collect::<Vec<_>>(),
+        "unit" => text(|r| r.unit),
+    )
+    .map_err(|e| CompareError::Table(e.to_string()))
+}
+
+/// Writes the rows to `path` as CSV, whole or not at all.
 pub fn write_csv(path: &Path, rows: &[ErrorRow]) -> Result<(), CompareError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let err = |e: csv::Error| CompareError::Read {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    };
-    w.write_record(["scene", "reference", "quantity", "t", "value", "unit"])
-        .map_err(err)?;
-    for r in rows {
-        w.write_record([
-            r.scene.as_str(),
-            r.reference.as_str(),
-            r.quantity,
-            &format!("{}", r.t),
-            &format!("{:.6e}", r.value),
-            r.unit,
-        ])
-        .map_err(err)?;
-    }
-    let bytes = w.into_inner().map_err(|e| CompareError::Read {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+    let mut df = frame(rows)?;
+    let mut bytes = Vec::new();
+    CsvWriter::new(&mut bytes)
+        .include_header(true)
+        .finish(&mut df)
+        .map_err(|e| CompareError::Table(e.to_string()))?;
     isph::output::write_atomic(path, &bytes)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_has_one_row_per_entry_and_reads_back() {
+        let rows = vec![
+            ErrorRow {
+                scene: "gate_regular".into(),
+                reference: "VOF interFoam (committed)".into(),
+                quantity: "surface_rms",
+                t: 0.12,
+                value: 0.0042,
+                unit: "m",
+            },
+            ErrorRow {
+                scene: "dambreak_mud".into(),
+                reference: "Ritter bound".into(),
+                quantity: "bound_minus_front",
+                t: 0.2,
+                value: 0.19,
+                unit: "m",
+            },
+        ];
+        let df = frame(&rows).unwrap();
+        assert_eq!(df.shape(), (2, 6));
+        let path = std::env::temp_dir().join(format!("errors_{}.csv", std::process::id()));
+        write_csv(&path, &rows).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("scene,reference,quantity,t,value,unit"));
+        assert_eq!(
+            lines.next(),
+            Some("gate_regular,VOF interFoam (committed),surface_rms,0.12,0.0042,m")
+        );
+        assert_eq!(lines.count(), 1);
+        std::fs::remove_file(&path).ok();
+    }
 }

@@ -35,4 +35,6 @@ pub enum CompareError {
     Output(#[from] isph::output::OutputError),
     #[error("VOF reference: {0}")]
     Vof(String),
+    #[error("table: {0}")]
+    Table(String),
 }

@@ -47,6 +47,7 @@ pub fn report(
     scene: Option<&isph::Scene>,
 ) -> Result<MudReport, CompareError> {
     let mut surface_differences = Vec::new();
+    let mut isoline_fronts: Vec<(f64, f64, &str)> = Vec::new();
     let front = read_front(run_dir)?;
     let vof_front = vof.map(|v| read_front(&v.dir)).transpose()?;
     let t_valid = L0 / (9.81 * H0).sqrt();
@@ -106,6 +107,22 @@ pub fn report(
         writeln!(md, "![surface](figures/surface_dambreak_mud.png)\n").unwrap();
         md.push_str(&crate::gate::difference_table(&diffs));
         surface_differences = diffs;
+        // the front by one definition for both solvers: the tip of the 0.5 isoline
+        writeln!(
+            md,
+            "Front by the tip of the 0.5 isoline, the same definition for both solvers:\n\n| t [s] | ISPH [m] | VOF [m] | difference [m] |\n|---:|---:|---:|---:|"
+        )
+        .unwrap();
+        for &t in &times {
+            let file = format!("{}.csv", isph::output::time_label(t));
+            let a = crate::profile::read_isolines(&run_dir.join("surface").join(&file))?;
+            let b = crate::profile::read_isolines(&v.dir.join("surface").join(&file))?;
+            if let (Some(xa), Some(xb)) = (crate::profile::isoline_front(&a), crate::profile::isoline_front(&b)) {
+                writeln!(md, "| {t:.1} | {xa:.3} | {xb:.3} | {:+.3} |", xa - xb).unwrap();
+                isoline_fronts.push((t, xa - xb, v.source));
+            }
+        }
+        writeln!(md).unwrap();
     }
     let exp_path = data.join("experiments").join(EXPERIMENT_FILE);
     let experiment = if exp_path.exists() {
@@ -242,6 +259,16 @@ pub fn report(
         crate::gate::field_panels("dambreak_mud", run_dir, &times, ((0.0, x_hi), (0.0, 0.13)), figs)?;
     figures.extend(panels);
     md.push_str(&panel_md);
+    for (t, d, source) in isoline_fronts {
+        errors.push(crate::errors::ErrorRow {
+            scene: "dambreak_mud".into(),
+            reference: format!("VOF interFoam ({source})"),
+            quantity: "isoline_front_error",
+            t,
+            value: d,
+            unit: "m",
+        });
+    }
     Ok(MudReport {
         figures,
         markdown: md,

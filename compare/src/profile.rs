@@ -131,6 +131,13 @@ pub fn compare_dirs(a: &Path, b: &Path, step: f64) -> Result<Vec<(f64, f64, usiz
     Ok(out)
 }
 
+/// The front by the isoline, one definition for any solver: the largest x of any isoline
+/// point [m] (None without isolines). Both solvers' isolines stop half a spacing or half a cell
+/// above the bed, so this is the tip of the surface at that height.
+pub fn isoline_front(lines: &[Vec<(f64, f64)>]) -> Option<f64> {
+    lines.iter().flatten().map(|p| p.0).reduce(f64::max)
+}
+
 /// Points along polylines at most `step` apart (every vertex kept) [m].
 fn resample(lines: &[Vec<(f64, f64)>], step: f64) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
@@ -249,6 +256,16 @@ mod tests {
         // eta: the top of both circles, 2 mm apart at x = 0.5
         assert!((elevation(&b, 0.5).unwrap() - elevation(&a, 0.5).unwrap() - 0.002).abs() < 1e-6);
         assert!(polyline_distance(&a, &[], 0.001).is_none());
+    }
+
+    #[test]
+    fn the_isoline_front_is_the_largest_x() {
+        let lines = vec![
+            vec![(0.0, 0.1), (0.3, 0.05), (0.42, 0.002)],
+            vec![(0.1, 0.01), (0.2, 0.02)],
+        ];
+        assert_eq!(isoline_front(&lines), Some(0.42));
+        assert_eq!(isoline_front(&[]), None);
     }
 
     #[test]
