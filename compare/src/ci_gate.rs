@@ -5,9 +5,8 @@
 //! so the gate costs about 20 s of CI. A run that fails (an instability the solver stops on) fails
 //! the gate too.
 
-use crate::front::{interpolate, read_front};
 use crate::gate::{difference, PROFILE_TIMES};
-use crate::profile::read_isolines;
+use crate::profile::{isoline_front, read_isolines};
 use crate::CompareError;
 use isph::run::run_with;
 use isph::Scene;
@@ -21,8 +20,9 @@ pub const COARSE_DX_FACTOR: f64 = 1.5;
 pub enum Quantity {
     /// RMS of eta_ISPH - eta_VOF at the gate's profile times [m].
     SurfaceRms,
-    /// |x_ISPH - x_VOF| / (x_VOF - x_VOF(0)), the front error relative to the distance the VOF
-    /// front has travelled, at 0.2, 0.4 and 0.6 s [-].
+    /// |x_ISPH - x_VOF| / (x_VOF - x_VOF(0)) at 0.2, 0.4 and 0.6 s, x the tip of the 0.5
+    /// isoline (one definition for both solvers), relative to the distance the VOF front has
+    /// travelled [-].
     FrontError,
 }
 
@@ -56,9 +56,9 @@ pub const LIMITS: [Limit; 3] = [
         scene: "dambreak_mud",
         quantity: Quantity::FrontError,
         limit: 0.06,
-        why: "measured 2.7, 0.6 and 0.5 % of the distance travelled at 0.2, 0.4 and 0.6 s (ISPH \
-              ahead; 5.2 % at 0.2 s at the paper's spacing); 6 % fails a front that is off by more \
-              than 3 cm at 0.6 s",
+        why: "measured 2.4, 1.5 and 1.4 % of the distance travelled at 0.2, 0.4 and 0.6 s (ISPH \
+              ahead; 5.2, 5.2 and 2.0 % at the paper's spacing); 6 % fails a front that is off by \
+              more than 4 cm at 0.6 s; the mud without its yield stress is 12-13 % off",
     },
 ];
 
@@ -120,10 +120,15 @@ pub fn check(scene: Scene, data: &Path, out: &Path) -> Result<Vec<GateRow>, Comp
             }
         }
         Quantity::FrontError => {
-            let (isph, vof) = (read_front(out)?, read_front(&reference)?);
-            let start = vof.first().map_or(f64::NAN, |p| p.1);
+            // one definition for both solvers: the tip of the 0.5 isoline at the output times,
+            // against the distance the VOF front has travelled since t = 0
+            let tip = |dir: &Path, t: f64| -> Result<Option<f64>, CompareError> {
+                let file = format!("{}.csv", isph::output::time_label(t));
+                Ok(isoline_front(&read_isolines(&dir.join("surface").join(file))?))
+            };
+            let start = tip(&reference, 0.0)?.unwrap_or(f64::NAN);
             for t in [0.2, 0.4, 0.6] {
-                let e = match (interpolate(&isph, t), interpolate(&vof, t)) {
+                let e = match (tip(out, t)?, tip(&reference, t)?) {
                     (Some(a), Some(b)) => (a - b).abs() / (b - start),
                     _ => f64::NAN,
                 };

@@ -33,6 +33,29 @@ pub struct ProfileDifference {
     pub mean_distance_m: f64,
     /// Hausdorff distance of the whole isolines [m].
     pub hausdorff_m: f64,
+    /// The reference depth the relative norms divide by: the deepest initial fluid [m].
+    pub depth_m: f64,
+}
+
+/// Depth of the deepest initial fluid above the lowest wall point [m].
+pub fn initial_depth(scene: &Scene) -> f64 {
+    let bed = scene
+        .walls
+        .iter()
+        .flat_map(|w| w.points_m.iter().map(|p| p[1]))
+        .fold(f64::INFINITY, f64::min);
+    let top = scene
+        .fluid
+        .regions
+        .iter()
+        .map(|r| match r {
+            isph::scene::Region::Rectangle { y_max_m, .. } => *y_max_m,
+            isph::scene::Region::Polygon { points_m } => {
+                points_m.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max)
+            }
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    top - bed
 }
 
 /// All differences of two surface files' isolines, eta on [x0, x1].
@@ -54,6 +77,7 @@ pub fn difference(
         points: h.points,
         mean_distance_m: d.map_or(f64::NAN, |d| d.mean_symmetric_m),
         hausdorff_m: d.map_or(f64::NAN, |d| d.hausdorff_m),
+        depth_m: f64::NAN,
     }
 }
 
@@ -90,7 +114,10 @@ pub fn surface_overlay(
     for (k, &t) in times.iter().enumerate() {
         let a = read_isolines(&surface_file(isph_dir, t))?;
         let b = read_isolines(&surface_file(&vof.dir, t))?;
-        differences.push(difference(name, t, &a, &b, x0, x1));
+        differences.push(ProfileDifference {
+            depth_m: initial_depth(scene),
+            ..difference(name, t, &a, &b, x0, x1)
+        });
         series.push(Series {
             label: format!("ISPH, t = {t} s"),
             points: profile(&a, x0, x1, PROFILE_STEP_M),
@@ -133,14 +160,15 @@ pub fn surface_overlay(
 /// Markdown table of surface differences, with the definitions under it.
 pub fn difference_table(differences: &[ProfileDifference]) -> String {
     let mut md = String::from(
-        "| t [s] | RMS(eta ISPH - eta VOF) [mm] | max [mm] | grid points | mean distance of the isolines [mm] | Hausdorff [mm] |\n|---:|---:|---:|---:|---:|---:|\n",
+        "| t [s] | RMS(eta ISPH - eta VOF) [mm] | RMS / initial depth | max [mm] | grid points | mean distance of the isolines [mm] | Hausdorff [mm] |\n|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     for d in differences {
         writeln!(
             md,
-            "| {:.2} | {:.2} | {:.1} | {} | {:.2} | {:.1} |",
+            "| {:.2} | {:.2} | {:.2} % | {:.1} | {} | {:.2} | {:.1} |",
             d.t_s,
             1e3 * d.rms_m,
+            100.0 * d.rms_m / d.depth_m,
             1e3 * d.max_m,
             d.points,
             1e3 * d.mean_distance_m,

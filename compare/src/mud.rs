@@ -3,8 +3,9 @@
 //! pressure and the turbulence parameter at the end (Figs. 4-6).
 //!
 //! The experiment of Fig. 3 (Komatina & Jovanovic 1997) is not available in digitised form; a
-//! user who has it puts it in `data/experiments/dambreak_mud_front.csv` (columns `t_s`,
-//! `x_front_m`, `#` provenance lines first) and it is drawn and compared.
+//! user who has it (or any other front record) puts it in
+//! `data/experiments/dambreak_mud_front*.csv` (columns `t_s`, `x_front_m`, `#` provenance lines
+//! first) and every such file is drawn and compared.
 
 use crate::data::Dataset;
 use crate::front::{interpolate, read_front};
@@ -14,8 +15,32 @@ use isph::run::Summary;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// The experiment file the harness looks for.
+/// The experiment files the harness picks up: every `data/experiments/dambreak_mud_front*.csv`.
 pub const EXPERIMENT_FILE: &str = "dambreak_mud_front.csv";
+const EXPERIMENT_PREFIX: &str = "dambreak_mud_front";
+
+/// A front record: (file name, (t [s], x_front [m]) points).
+type FrontFile = (String, Vec<(f64, f64)>);
+
+/// Every front file a user has put in `data/experiments/` for this scene.
+fn experiment_files(data: &Path) -> Result<Vec<FrontFile>, CompareError> {
+    let dir = data.join("experiments");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .map(|it| {
+            it.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().to_string())
+                .filter(|n| n.starts_with(EXPERIMENT_PREFIX) && n.ends_with(".csv"))
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    let mut out = Vec::new();
+    for name in names {
+        let d = Dataset::read(&dir.join(&name))?;
+        out.push((name, d.rows.iter().map(|r| (r[0], r[1])).collect()));
+    }
+    Ok(out)
+}
 /// Ed of Eq. (28) the paper reports at the end of the run (Fig. 7 text).
 pub const PAPER_DENSITY_ERROR: f64 = 0.00065;
 /// Reservoir length and depth of case 4a [m].
@@ -124,20 +149,15 @@ pub fn report(
         }
         writeln!(md).unwrap();
     }
-    let exp_path = data.join("experiments").join(EXPERIMENT_FILE);
-    let experiment = if exp_path.exists() {
-        let d = Dataset::read(&exp_path)?;
-        let pts: Vec<(f64, f64)> = d.rows.iter().map(|r| (r[0], r[1])).collect();
+    let experiments = experiment_files(data)?;
+    for (k, (name, pts)) in experiments.iter().enumerate() {
         series.push(Series {
-            label: "experiment (data/experiments)".into(),
+            label: format!("experiment ({name})"),
             points: pts.clone(),
             style: Style::Markers,
-            color: PALETTE[2],
+            color: PALETTE[(2 + k) % PALETTE.len()],
         });
-        Some(pts)
-    } else {
-        None
-    };
+    }
     let mut figures = overlay_figures;
     figures.extend(xy_chart(
         &figs.join("front_dambreak_mud"),
@@ -200,17 +220,22 @@ pub fn report(
             writeln!(md, "| {t:.1} | {x:.3} | {xv} | {bound} | {ok} |").unwrap();
         }
     }
-    match &experiment {
-        Some(pts) => {
-            writeln!(md, "\nAgainst the experiment in `data/experiments/{EXPERIMENT_FILE}`:\n").unwrap();
-            writeln!(md, "| t [s] | experiment [m] | ISPH [m] | error |\n|---:|---:|---:|---:|").unwrap();
-            for &(t, x) in pts {
-                if let Some(xs) = interpolate(&front, t) {
-                    writeln!(md, "| {t:.3} | {x:.3} | {xs:.3} | {:+.1} % |", 100.0 * (xs - x) / x).unwrap();
-                }
+    for (name, pts) in &experiments {
+        writeln!(md, "\nAgainst the experiment in `data/experiments/{name}`:\n").unwrap();
+        writeln!(
+            md,
+            "| t [s] | experiment [m] | ISPH [m] | error |\n|---:|---:|---:|---:|"
+        )
+        .unwrap();
+        for &(t, x) in pts {
+            if let Some(xs) = interpolate(&front, t) {
+                writeln!(md, "| {t:.3} | {x:.3} | {xs:.3} | {:+.1} % |", 100.0 * (xs - x) / x).unwrap();
+                errors.push(row(format!("experiment ({name})"), "front_error", t, xs - x, "m"));
             }
         }
-        None => writeln!(md, "\nThe experiment of the paper's Fig. 3 (Komatina & Jovanovic 1997) is not available in digitised form; put it in `data/experiments/{EXPERIMENT_FILE}` (columns `t_s`, `x_front_m`) and this report compares with it.").unwrap(),
+    }
+    if experiments.is_empty() {
+        writeln!(md, "\nThe experiment of the paper's Fig. 3 (Komatina & Jovanovic 1997) is not available in digitised form; put it in `data/experiments/{EXPERIMENT_FILE}` (columns `t_s`, `x_front_m`, `#` provenance lines first; any `{EXPERIMENT_PREFIX}*.csv` is picked up) and this report compares with it.").unwrap();
     }
 
     let derr = Dataset::read(&run_dir.join("density_error.csv"))?;
@@ -275,4 +300,30 @@ pub fn report(
         errors,
         surface_differences,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_front_file_a_user_adds_is_picked_up() {
+        let data = std::env::temp_dir().join(format!("mud_exp_{}", std::process::id()));
+        let dir = data.join("experiments");
+        std::fs::create_dir_all(&dir).unwrap();
+        for name in [
+            "dambreak_mud_front.csv",
+            "dambreak_mud_front_run2.csv",
+            "other_front.csv",
+        ] {
+            std::fs::write(
+                dir.join(name),
+                "# digitised by a user\nt_s,x_front_m\n0.1,0.55\n0.2,0.65\n",
+            )
+            .unwrap();
+        }
+        let found = super::experiment_files(&data).unwrap();
+        let names: Vec<&str> = found.iter().map(|f| f.0.as_str()).collect();
+        assert_eq!(names, ["dambreak_mud_front.csv", "dambreak_mud_front_run2.csv"]);
+        assert_eq!(found[0].1, vec![(0.1, 0.55), (0.2, 0.65)]);
+        std::fs::remove_dir_all(&data).ok();
+    }
 }

@@ -329,11 +329,13 @@ fn surface_error_rows(
     source: &str,
 ) {
     for d in differences {
-        for (quantity, value) in [
-            ("surface_rms", d.rms_m),
-            ("surface_max", d.max_m),
-            ("isoline_mean_distance", d.mean_distance_m),
-            ("isoline_hausdorff", d.hausdorff_m),
+        for (quantity, value, unit) in [
+            ("surface_rms", d.rms_m, "m"),
+            ("surface_max", d.max_m, "m"),
+            ("surface_rms_relative_to_depth", d.rms_m / d.depth_m, "1"),
+            ("surface_max_relative_to_depth", d.max_m / d.depth_m, "1"),
+            ("isoline_mean_distance", d.mean_distance_m, "m"),
+            ("isoline_hausdorff", d.hausdorff_m, "m"),
         ] {
             errors.push(crate::errors::ErrorRow {
                 scene: d.scene.clone(),
@@ -341,7 +343,7 @@ fn surface_error_rows(
                 quantity,
                 t: d.t_s,
                 value,
-                unit: "m",
+                unit,
             });
         }
     }
