@@ -207,14 +207,20 @@ fn viridis(s: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-/// Particles as dots coloured by a value (viridis from `range.0` to `range.1`), axes in metres
-/// at equal scale, PNG only (a scatter of thousands of particles makes a heavy SVG).
-pub fn particle_chart(
+/// The chart both particle figures share: axes in metres at equal scale over `extent`, a
+/// legend line under the plot, PNG written whole or not at all; `draw` adds the series.
+fn equal_scale_png(
     stem: &Path,
     title: &str,
-    particles: &[(f64, f64, f64)],
-    range: (f64, f64),
     extent: ((f64, f64), (f64, f64)),
+    legend: &str,
+    draw: impl FnOnce(
+        &mut ChartContext<
+            '_,
+            BitMapBackend<'_>,
+            Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+        >,
+    ) -> Result<(), String>,
 ) -> Result<PathBuf, CompareError> {
     register_font();
     let path = stem.with_extension("png");
@@ -230,7 +236,7 @@ pub fn particle_chart(
     };
     {
         let root = BitMapBackend::new(&tmp, (width, height)).into_drawing_area();
-        let draw = || -> Result<(), String> {
+        let result = (|| -> Result<(), String> {
             root.fill(&WHITE).map_err(|x| x.to_string())?;
             let mut chart = ChartBuilder::on(&root)
                 .caption(title, ("sans-serif", 24))
@@ -247,23 +253,42 @@ pub fn particle_chart(
                 .disable_mesh()
                 .draw()
                 .map_err(|x| x.to_string())?;
-            let span = (range.1 - range.0).max(1e-300);
-            chart
-                .draw_series(
-                    particles
-                        .iter()
-                        .map(|&(x, y, v)| Circle::new((x, y), 2, viridis((v - range.0) / span).filled())),
-                )
-                .map_err(|x| x.to_string())?;
-            let legend = format!("colour: {:.3e} (dark) to {:.3e} (yellow)", range.0, range.1);
-            root.draw(&Text::new(legend, (70, (height - 22) as i32), ("sans-serif", 16)))
-                .map_err(|x| x.to_string())?;
+            draw(&mut chart)?;
+            root.draw(&Text::new(
+                legend.to_string(),
+                (70, (height - 22) as i32),
+                ("sans-serif", 16),
+            ))
+            .map_err(|x| x.to_string())?;
             root.present().map_err(|x| x.to_string())
-        };
-        draw().map_err(err)?;
+        })();
+        result.map_err(err)?;
     }
     std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))?;
     Ok(path)
+}
+
+/// Particles as dots coloured by a value (viridis from `range.0` to `range.1`), axes in metres
+/// at equal scale, PNG only (a scatter of thousands of particles makes a heavy SVG).
+pub fn particle_chart(
+    stem: &Path,
+    title: &str,
+    particles: &[(f64, f64, f64)],
+    range: (f64, f64),
+    extent: ((f64, f64), (f64, f64)),
+) -> Result<PathBuf, CompareError> {
+    let legend = format!("colour: {:.3e} (dark) to {:.3e} (yellow)", range.0, range.1);
+    let span = (range.1 - range.0).max(1e-300);
+    equal_scale_png(stem, title, extent, &legend, |chart| {
+        chart
+            .draw_series(
+                particles
+                    .iter()
+                    .map(|&(x, y, v)| Circle::new((x, y), 2, viridis((v - range.0) / span).filled())),
+            )
+            .map(|_| ())
+            .map_err(|x| x.to_string())
+    })
 }
 
 /// Velocity vectors: an arrow per entry of `arrows` (x, y, u, v), `scale` metres of arrow per
@@ -275,63 +300,24 @@ pub fn vector_chart(
     scale: f64,
     extent: ((f64, f64), (f64, f64)),
 ) -> Result<PathBuf, CompareError> {
-    register_font();
-    let path = stem.with_extension("png");
-    let tmp = stem.with_extension("partial.png");
-    create_parent(stem)?;
-    let ((x0, x1), (y0, y1)) = extent;
-    let width = 1200u32;
-    let plot_h = ((width as f64 - 120.0) * (y1 - y0) / (x1 - x0)).max(60.0) as u32;
-    let height = plot_h + 130;
-    let err = |e: String| CompareError::Plot {
-        path: path.display().to_string(),
-        message: e,
-    };
     let top = arrows.iter().map(|a| a.2.hypot(a.3)).fold(0.0, f64::max).max(1e-12);
-    {
-        let root = BitMapBackend::new(&tmp, (width, height)).into_drawing_area();
-        let draw = || -> Result<(), String> {
-            root.fill(&WHITE).map_err(|x| x.to_string())?;
-            let mut chart = ChartBuilder::on(&root)
-                .caption(title, ("sans-serif", 24))
-                .margin(14)
-                .x_label_area_size(40)
-                .y_label_area_size(60)
-                .build_cartesian_2d(x0..x1, y0..y1)
-                .map_err(|x| x.to_string())?;
-            chart
-                .configure_mesh()
-                .x_desc("x [m]")
-                .y_desc("y [m]")
-                .label_style(("sans-serif", 15))
-                .disable_mesh()
-                .draw()
-                .map_err(|x| x.to_string())?;
-            chart
-                .draw_series(arrows.iter().flat_map(|&(x, y, u, v)| {
-                    let c = viridis(u.hypot(v) / top).stroke_width(1);
-                    let (ex, ey) = (x + u * scale, y + v * scale);
-                    // head: two strokes of 30 % of the arrow at +-25 degrees
-                    let (hx, hy) = (-0.3 * u * scale, -0.3 * v * scale);
-                    let (s, k) = (25f64.to_radians().sin(), 25f64.to_radians().cos());
-                    let l = (ex + k * hx - s * hy, ey + s * hx + k * hy);
-                    let r = (ex + k * hx + s * hy, ey - s * hx + k * hy);
-                    [
-                        PathElement::new(vec![(x, y), (ex, ey)], c),
-                        PathElement::new(vec![l, (ex, ey), r], c),
-                    ]
-                }))
-                .map_err(|x| x.to_string())?;
-            let legend = format!(
-                "arrow: {:.3} m per m/s; colour: speed 0 (dark) to {top:.3} m/s (yellow)",
-                scale
-            );
-            root.draw(&Text::new(legend, (70, (height - 22) as i32), ("sans-serif", 16)))
-                .map_err(|x| x.to_string())?;
-            root.present().map_err(|x| x.to_string())
-        };
-        draw().map_err(err)?;
-    }
-    std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))?;
-    Ok(path)
+    let legend = format!("arrow: {scale:.3} m per m/s; colour: speed 0 (dark) to {top:.3} m/s (yellow)");
+    equal_scale_png(stem, title, extent, &legend, |chart| {
+        chart
+            .draw_series(arrows.iter().flat_map(|&(x, y, u, v)| {
+                let c = viridis(u.hypot(v) / top).stroke_width(1);
+                let (ex, ey) = (x + u * scale, y + v * scale);
+                // head: two strokes of 30 % of the arrow at +-25 degrees
+                let (hx, hy) = (-0.3 * u * scale, -0.3 * v * scale);
+                let (s, k) = (25f64.to_radians().sin(), 25f64.to_radians().cos());
+                let l = (ex + k * hx - s * hy, ey + s * hx + k * hy);
+                let r = (ex + k * hx + s * hy, ey - s * hx + k * hy);
+                [
+                    PathElement::new(vec![(x, y), (ex, ey)], c),
+                    PathElement::new(vec![l, (ex, ey), r], c),
+                ]
+            }))
+            .map(|_| ())
+            .map_err(|x| x.to_string())
+    })
 }

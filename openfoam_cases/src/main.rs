@@ -1,6 +1,6 @@
 //! `openfoam_cases write|run`: the interFoam case of an isph scene.
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use isph::scene::Scene;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -15,40 +15,31 @@ struct Cli {
     cmd: Cmd,
 }
 
+/// What both commands take.
+#[derive(Args)]
+struct CaseArgs {
+    scene: PathBuf,
+    /// Output directory (`write`: the case; `run`: the results, the case in <out>/case).
+    #[arg(long)]
+    out: PathBuf,
+    /// Cell size [m]; default the scene's vof.cell_m.
+    #[arg(long)]
+    cell: Option<f64>,
+    /// MPI processes (decomposePar + mpirun when > 1).
+    #[arg(long, default_value_t = 1)]
+    np: usize,
+    /// Largest interFoam time step [s]; default the scene's vof.max_dt_s.
+    #[arg(long)]
+    max_dt: Option<f64>,
+}
+
 #[derive(Subcommand)]
 enum Cmd {
     /// Writes a complete interFoam case for the scene.
-    Write {
-        scene: PathBuf,
-        /// Case directory to write.
-        #[arg(long)]
-        out: PathBuf,
-        /// Cell size [m]; default the scene's vof.cell_m.
-        #[arg(long)]
-        cell: Option<f64>,
-        /// Processes the case is decomposed for.
-        #[arg(long, default_value_t = 1)]
-        np: usize,
-        /// Largest interFoam time step [s]; default the scene's vof.max_dt_s.
-        #[arg(long)]
-        max_dt: Option<f64>,
-    },
+    Write(CaseArgs),
     /// Writes the case into <out>/case, runs it and writes surface/, front.csv and summary.json
     /// into <out>, as the isph command does.
-    Run {
-        scene: PathBuf,
-        #[arg(long)]
-        out: PathBuf,
-        /// Cell size [m]; default the scene's vof.cell_m.
-        #[arg(long)]
-        cell: Option<f64>,
-        /// MPI processes (decomposePar + mpirun when > 1).
-        #[arg(long, default_value_t = 1)]
-        np: usize,
-        /// Largest interFoam time step [s]; default the scene's vof.max_dt_s.
-        #[arg(long)]
-        max_dt: Option<f64>,
-    },
+    Run(CaseArgs),
 }
 
 fn main() -> ExitCode {
@@ -62,22 +53,17 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
-    let (scene_path, out, cell, np, max_dt, live) = match cli.cmd {
-        Cmd::Write {
-            scene,
-            out,
-            cell,
-            np,
-            max_dt,
-        } => (scene, out, cell, np, max_dt, false),
-        Cmd::Run {
-            scene,
-            out,
-            cell,
-            np,
-            max_dt,
-        } => (scene, out, cell, np, max_dt, true),
+    let (a, live) = match cli.cmd {
+        Cmd::Write(a) => (a, false),
+        Cmd::Run(a) => (a, true),
     };
+    let CaseArgs {
+        scene: scene_path,
+        out,
+        cell,
+        np,
+        max_dt,
+    } = a;
     if np == 0 {
         return Err(openfoam_cases::CaseError::Unsupported {
             field: "--np".into(),
