@@ -78,7 +78,7 @@ fn the_gate_catches_a_broken_free_surface_condition() {
 /// mud a shear-thinning power-law fluid). The finite thresholds, not a crash, must catch it.
 #[test]
 fn the_gate_catches_a_lost_yield_stress() {
-    for file in ["gate_regular.toml", "dambreak_mud.toml"] {
+    for file in ["gate_submerged.toml", "gate_regular.toml", "dambreak_mud.toml"] {
         let mut s = scene(file);
         if let Rheology::HerschelBulkley { yield_stress_pa, .. } = &mut s.fluid.rheology {
             *yield_stress_pa = 0.0;

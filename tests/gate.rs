@@ -6,13 +6,14 @@ use e2e::{assert_sane, data, run_scene};
 /// Both gate scenes at their default (the paper's) spacing, 2.8 mm with 3,671 and 4,835
 /// particles, against the committed 2.5 mm interFoam solutions.
 ///
-/// Tolerance 8 mm RMS of the surface elevation: measured 1.9-4.2 mm (3.0-5.2 mm at 1.5 dx); the
-/// VOF reference itself moves by up to 2.3 mm RMS between 5 and 2.5 mm cells. 8 mm (a quarter of
-/// the 31 mm opening, about three particle spacings) fails when the jump or the bore is displaced
-/// by a few spacings or the reservoir drains at a different rate.
+/// Tolerance 5.5 mm RMS of the surface elevation: measured 1.9-4.2 mm; the VOF reference itself
+/// moves by up to 2.3 mm RMS between 5 and 2.5 mm cells (1.8 mm between 2.5 and 1.25 mm). The mud
+/// without its yield stress differs from this VOF surface by 5.8-8.2 mm at 1.5 dx
+/// (tests/ci_gate.rs), so 5.5 mm is the tightest bound that keeps a third of margin over the
+/// measured worst case; the finer thresholds of the CI gate are in compare::ci_gate.
 #[test]
 fn gates_run_to_the_end_and_follow_the_vof_surface() {
-    for (file, bound_mm) in [("gate_submerged.toml", 8.0), ("gate_regular.toml", 8.0)] {
+    for (file, bound_mm) in [("gate_submerged.toml", 5.5), ("gate_regular.toml", 5.5)] {
         let (s, sim, out) = run_scene(file, None, None);
         assert_sane(&s, &sim, 0.0, 0.7, 0.0);
         assert_eq!(s.viscous_not_converged, 0, "{file}");

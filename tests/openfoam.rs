@@ -12,11 +12,32 @@ fn scene(file: &str) -> Scene {
     Scene::from_file(&data().join("scenes").join(file)).expect("shipped scene parses")
 }
 
+/// The cell centres of an ASCII volVectorField file (`C` of writeCellCentres).
+fn read_centres(path: &std::path::Path) -> Vec<(f64, f64)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let body = &text[text.find("internalField").unwrap()..];
+    let open = body.find('(').unwrap();
+    let close = body.find("\n)").unwrap();
+    body[open + 1..close]
+        .lines()
+        .filter_map(|l| {
+            let v: Vec<f64> = l
+                .trim()
+                .trim_matches(|c| c == '(' || c == ')')
+                .split_whitespace()
+                .filter_map(|x| x.parse().ok())
+                .collect();
+            (v.len() == 3).then(|| (v[0], v[1]))
+        })
+        .collect()
+}
+
 /// Every shipped scene with a [vof] table gives a case that blockMesh builds and checkMesh
-/// passes, with the cell count the layout predicts; a scene without one gives no case.
+/// passes, whose cells blockMesh numbers as the layout says (their centres compared one by
+/// one), holding the scene's initial mud volume; a scene without one gives no case.
 #[test]
 fn every_vof_scene_gives_a_case_checkmesh_accepts() {
-    let mut with_vof = 0;
+    let mut cases = Vec::new();
     for entry in std::fs::read_dir(data().join("scenes")).unwrap() {
         let path = entry.unwrap().path();
         let s = Scene::from_file(&path).unwrap();
@@ -30,20 +51,7 @@ fn every_vof_scene_gives_a_case_checkmesh_accepts() {
             assert!(!dir.join("system").exists(), "{}: no case files without [vof]", s.name);
             continue;
         };
-        with_vof += 1;
         let info = write_case(&s, vof.cell_m, &dir, 1).unwrap();
-        if !openfoam_available("every_vof_scene_gives_a_case_checkmesh_accepts") {
-            return;
-        }
-        utility(&dir, "blockMesh", "blockMesh", &[], None).unwrap();
-        let log = utility(&dir, "checkMesh", "checkMesh", &[], None).unwrap();
-        assert!(log.contains("Mesh OK."), "{}: checkMesh:\n{log}", s.name);
-        let cells = format!("cells:            {}", info.layout.n_cells());
-        assert!(
-            log.contains(&cells),
-            "{}: expected '{cells}' in checkMesh's report",
-            s.name
-        );
         // the initial mud volume of the case equals the scene's (partly filled cells included)
         let alpha = openfoam_cases::sample::read_scalar_field(&dir.join("0/alpha.mud"), info.layout.n_cells()).unwrap();
         let (xe, ye) = (info.layout.x_edges(), info.layout.y_edges());
@@ -68,14 +76,45 @@ fn every_vof_scene_gives_a_case_checkmesh_accepts() {
                 isph::scene::Region::Polygon { .. } => panic!("shipped VOF scenes use rectangles"),
             })
             .sum();
-        // rectangles are integrated exactly; 1e-9 covers the 6-digit values in the file
+        // rectangles are integrated exactly; 1e-6 covers the 6-digit values in the file
         assert!(
             (volume - expected).abs() < 1e-6 * expected,
             "{}: {volume} vs {expected} m^2",
             s.name
         );
+        cases.push((s.name.clone(), dir, info));
     }
-    assert!(with_vof >= 3, "the two gates and the mud dam break have VOF cases");
+    assert!(cases.len() >= 3, "the two gates and the mud dam break have VOF cases");
+    if !openfoam_available("every_vof_scene_gives_a_case_checkmesh_accepts") {
+        return;
+    }
+    for (name, dir, info) in cases {
+        utility(&dir, "blockMesh", "blockMesh", &[], None).unwrap();
+        let log = utility(&dir, "checkMesh", "checkMesh", &[], None).unwrap();
+        assert!(log.contains("Mesh OK."), "{name}: checkMesh:\n{log}");
+        let cells = format!("cells:            {}", info.layout.n_cells());
+        assert!(log.contains(&cells), "{name}: expected '{cells}' in checkMesh's report");
+        // the cell order the sampling assumes is the one blockMesh made
+        utility(
+            &dir,
+            "postProcess",
+            "postProcess",
+            &["-func", "writeCellCentres", "-time", "0"],
+            None,
+        )
+        .unwrap();
+        let c = read_centres(&dir.join("0").join("C"));
+        assert_eq!(c.len(), info.layout.n_cells(), "{name}");
+        let (xc, yc) = info.layout.centres();
+        for (k, (&(i, j), &(x, y))) in info.layout.cell_order().iter().zip(&c).enumerate() {
+            assert!(
+                (x - xc[i]).abs() < 1e-7 && (y - yc[j]).abs() < 1e-7,
+                "{name}: cell {k} is at ({x}, {y}), the layout puts ({i}, {j}) at ({}, {})",
+                xc[i],
+                yc[j]
+            );
+        }
+    }
 }
 
 /// The regular-jump gate at 5 mm cells through interFoam, sampled, against the committed coarse
@@ -134,7 +173,7 @@ fn a_failing_utility_is_reported_with_its_log_lines() {
     }
 }
 
-/// Geometry the VOF mesh cannot represent is refused with the wall named.
+/// Geometry and rheology the VOF case cannot represent are refused, naming the wall or field.
 #[test]
 fn unsupported_geometry_names_the_wall() {
     let text = std::fs::read_to_string(data().join("scenes").join("gate_regular.toml")).unwrap();
@@ -152,6 +191,23 @@ fn unsupported_geometry_names_the_wall() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("walls[1]") && e.contains("vertical plate"), "{e}");
+    // a shear-thickening law has no viscosity cap for OpenFOAM: refused, not made inviscid
+    let mut thick = Scene::from_toml_str(&text).unwrap();
+    thick.fluid.rheology = isph::scene::Rheology::PowerLaw {
+        consistency_pa_sn: 0.07,
+        index: 1.5,
+        regularisation: isph::scene::default_regularisation(),
+    };
+    let e = write_case(&thick, 0.0025, &scratch("ofcase-thick"), 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("fluid.rheology") && e.contains("at rest is 0"), "{e}");
+    // a cell size out of range is refused before any cell is counted
+    let s = Scene::from_toml_str(&text).unwrap();
+    let e = write_case(&s, 1e-300, &scratch("ofcase-tiny"), 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--cell"), "{e}");
     // a bad [vof] value is a scene error naming the field
     let bad = text.replace("cell_m = 0.0025", "cell_m = -1.0");
     let e = Scene::from_toml_str(&bad).unwrap_err().to_string();

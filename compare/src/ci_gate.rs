@@ -41,16 +41,17 @@ pub const LIMITS: [Limit; 3] = [
     Limit {
         scene: "gate_submerged",
         quantity: Quantity::SurfaceRms,
-        limit: 0.007,
+        limit: 0.0065,
         why: "measured 4.5 and 5.2 mm at 0.12 and 0.19 s; the VOF reference itself moves by up to \
-              2.1 mm between 5 and 2.5 mm cells; 7 mm is a third above the worst measured value",
+              2.1 mm between 5 and 2.5 mm cells; 6.5 mm is a quarter above the worst measured \
+              value, and the mud without its yield stress (6.2, 7.6 mm) fails it",
     },
     Limit {
         scene: "gate_regular",
         quantity: Quantity::SurfaceRms,
         limit: 0.0045,
         why: "measured 3.0 and 3.0 mm; VOF 5 vs 2.5 mm moves by up to 2.3 mm; 4.5 mm is half as \
-              much again",
+              much again, and the mud without its yield stress (5.8, 8.2 mm) fails it",
     },
     Limit {
         scene: "dambreak_mud",

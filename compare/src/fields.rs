@@ -44,6 +44,14 @@ pub fn read_particles(path: &Path) -> Result<ParticleFields, CompareError> {
         }
     }
     let n = points.len() / 3;
+    for (name, (comps, v)) in &arrays {
+        if v.len() != n * comps {
+            return Err(err(format!(
+                "array {name} has {} values for {n} points x {comps}",
+                v.len()
+            )));
+        }
+    }
     let kind = arrays.get("kind").map(|k| k.1.clone()).unwrap_or_else(|| vec![0.0; n]);
     let fluid: Vec<usize> = (0..n).filter(|&i| kind[i] == 0.0).collect();
     let mut out = ParticleFields {

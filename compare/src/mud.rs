@@ -36,8 +36,16 @@ fn experiment_files(data: &Path) -> Result<Vec<FrontFile>, CompareError> {
     names.sort();
     let mut out = Vec::new();
     for name in names {
-        let d = Dataset::read(&dir.join(&name))?;
-        out.push((name, d.rows.iter().map(|r| (r[0], r[1])).collect()));
+        let path = dir.join(&name);
+        let d = Dataset::read(&path)?;
+        let col = |c: &str| {
+            d.columns.iter().position(|n| n == c).ok_or_else(|| CompareError::Read {
+                path: path.display().to_string(),
+                message: format!("no column '{c}' (a front file has columns t_s and x_front_m)"),
+            })
+        };
+        let (ct, cx) = (col("t_s")?, col("x_front_m")?);
+        out.push((name, d.rows.iter().map(|r| (r[ct], r[cx])).collect()));
     }
     Ok(out)
 }
@@ -324,6 +332,11 @@ mod tests {
         let names: Vec<&str> = found.iter().map(|f| f.0.as_str()).collect();
         assert_eq!(names, ["dambreak_mud_front.csv", "dambreak_mud_front_run2.csv"]);
         assert_eq!(found[0].1, vec![(0.1, 0.55), (0.2, 0.65)]);
+        // columns by name, in any order; a file without them is an error
+        std::fs::write(dir.join("dambreak_mud_front_run2.csv"), "x_front_m,t_s\n0.7,0.3\n").unwrap();
+        assert_eq!(super::experiment_files(&data).unwrap()[1].1, vec![(0.3, 0.7)]);
+        std::fs::write(dir.join("dambreak_mud_front_run2.csv"), "time,x\n0.3,0.7\n").unwrap();
+        assert!(super::experiment_files(&data).is_err());
         std::fs::remove_dir_all(&data).ok();
     }
 }

@@ -24,9 +24,18 @@ pub fn read_isolines(path: &Path) -> Result<Vec<Vec<(f64, f64)>>, CompareError> 
                 .and_then(|v| v.trim().parse().ok())
                 .ok_or_else(|| err(format!("row {:?}: column {k} is not a number", rec)))
         };
-        let (x, y, id) = (num(0)?, num(1)?, num(2)? as usize);
-        if lines.len() <= id {
-            lines.resize(id + 1, Vec::new());
+        let (x, y, id) = (num(0)?, num(1)?, num(2)?);
+        // polylines are numbered 0, 1, ... in order; a new one starts with the next number
+        if !(x.is_finite() && y.is_finite()) || id.fract() != 0.0 || id < 0.0 || id > lines.len() as f64 {
+            return Err(err(format!(
+                "row {rec:?}: expected finite x, y and polyline number {} or {}",
+                lines.len().saturating_sub(1),
+                lines.len()
+            )));
+        }
+        let id = id as usize;
+        if id == lines.len() {
+            lines.push(Vec::new());
         }
         lines[id].push((x, y));
     }
@@ -49,10 +58,21 @@ pub fn elevation(lines: &[Vec<(f64, f64)>], x: f64) -> Option<f64> {
     top
 }
 
+/// Intervals of the grid x_min, x_min + step, ..., x_max; 0 for an empty or invalid range (a
+/// step that is not a positive number gives no grid rather than an endless one).
+fn grid_points(x_min: f64, x_max: f64, step: f64) -> usize {
+    let n = (x_max - x_min) / step;
+    if step > 0.0 && n.is_finite() && n >= 0.0 {
+        (n.floor() as usize).min(10_000_000)
+    } else {
+        0
+    }
+}
+
 /// eta on the grid x_min, x_min + step, ..., x_max; (x, NaN) where the surface is absent, so
 /// that a plotted line breaks there.
 pub fn profile(lines: &[Vec<(f64, f64)>], x_min: f64, x_max: f64, step: f64) -> Vec<(f64, f64)> {
-    let n = ((x_max - x_min) / step).floor() as usize;
+    let n = grid_points(x_min, x_max, step);
     (0..=n)
         .map(|k| {
             let x = x_min + k as f64 * step;
@@ -104,6 +124,12 @@ pub fn height_difference(
 /// RMS(eta_a - eta_b) at every `surface/t_<t>.csv` both directories have, over the x range
 /// their isolines span together: (t [s], RMS [m], grid points).
 pub fn compare_dirs(a: &Path, b: &Path, step: f64) -> Result<Vec<(f64, f64, usize)>, CompareError> {
+    if !(step.is_finite() && step > 0.0) {
+        return Err(CompareError::Read {
+            path: "--step".into(),
+            message: format!("{step}: give a grid step > 0 in metres"),
+        });
+    }
     let dir = a.join("surface");
     let entries = std::fs::read_dir(&dir).map_err(|e| CompareError::Read {
         path: dir.display().to_string(),
@@ -256,6 +282,28 @@ mod tests {
         // eta: the top of both circles, 2 mm apart at x = 0.5
         assert!((elevation(&b, 0.5).unwrap() - elevation(&a, 0.5).unwrap() - 0.002).abs() < 1e-6);
         assert!(polyline_distance(&a, &[], 0.001).is_none());
+    }
+
+    #[test]
+    fn bad_surface_files_are_errors() {
+        let dir = std::env::temp_dir().join(format!("profile_bad_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("s.csv");
+        for body in [
+            "0.1,0.2,1e18\n",
+            "0.1,0.2,-1\n",
+            "0.1,0.2,0.5\n",
+            "0.1,nan,0\n",
+            "0.1,0.2\n",
+        ] {
+            std::fs::write(&f, format!("x_m,y_m,polyline\n{body}")).unwrap();
+            assert!(read_isolines(&f).is_err(), "{body}");
+        }
+        std::fs::write(&f, "x_m,y_m,polyline\n0,0,0\n1,0,0\n0,1,1\n").unwrap();
+        assert_eq!(read_isolines(&f).unwrap().len(), 2);
+        assert!(compare_dirs(&dir, &dir, 0.0).is_err());
+        assert_eq!(grid_points(0.0, 1.0, 0.0), 0);
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

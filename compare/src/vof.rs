@@ -51,6 +51,7 @@ pub fn vof_result(scene: &Scene, data: &Path, out: &Path, mode: VofMode, np: usi
                 if openfoam_cases::locate().is_some() { "" } else { "not " }
             )));
         }
+        check_committed(scene, &dir)?;
         dir
     };
     let path = dir.join("summary.json");
@@ -69,4 +70,85 @@ pub fn vof_result(scene: &Scene, data: &Path, out: &Path, mode: VofMode, np: usi
         cells: v["cells"].as_u64().unwrap_or(0) as usize,
         execution_time_s: v["execution_time_s"].as_f64().unwrap_or(f64::NAN),
     })
+}
+
+/// A committed reference must have been made for this scene: the same gravity, fluid, regions
+/// and walls (its `scene.toml`) and the scene's VOF cell size (its `summary.json`). The ISPH
+/// numerics and the end time may differ (a quick report runs coarser and shorter).
+fn check_committed(scene: &Scene, dir: &Path) -> Result<(), CompareError> {
+    let regenerate = format!(
+        "regenerate it with: cargo run --release -p openfoam_cases -- run data/scenes/{}.toml --out {} --np 2",
+        scene.name,
+        dir.display()
+    );
+    let path = dir.join("scene.toml");
+    let text = std::fs::read_to_string(&path)
+        .map_err(|e| CompareError::Vof(format!("{}: {e}; {regenerate}", path.display())))?;
+    let made_for =
+        Scene::from_toml_str(&text).map_err(|e| CompareError::Vof(format!("{}: {e}; {regenerate}", path.display())))?;
+    let key = |s: &Scene| {
+        serde_json::to_string(&(
+            s.gravity_m_s2,
+            s.fluid.density_kg_m3,
+            &s.fluid.rheology,
+            &s.fluid.regions,
+            &s.walls,
+        ))
+        .expect("plain data")
+    };
+    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
+    let cell_m = serde_json::from_str::<serde_json::Value>(&summary)
+        .ok()
+        .and_then(|v| v["cell_m"].as_f64());
+    let same_cell = match (cell_m, scene.vof.as_ref()) {
+        (Some(c), Some(v)) => (c - v.cell_m).abs() <= 1e-9 * v.cell_m,
+        _ => false,
+    };
+    if key(&made_for) != key(scene) || !same_cell {
+        return Err(CompareError::Vof(format!(
+            "the committed reference in {} was made for another version of scene {} (gravity, fluid, \
+             regions, walls or vof.cell_m differ); {regenerate}",
+            dir.display(),
+            scene.name
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn shipped(name: &str) -> Scene {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../data/scenes")
+            .join(format!("{name}.toml"));
+        Scene::from_file(&p).unwrap()
+    }
+
+    #[test]
+    fn a_committed_reference_must_match_its_scene() {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+        let dir = data.join("reference").join("gate_regular");
+        let scene = shipped("gate_regular");
+        check_committed(&scene, &dir).unwrap();
+        // coarser ISPH numerics and a shorter run are fine
+        let mut quick = scene.clone();
+        quick.numerics.dx_m *= 1.5;
+        quick.numerics.t_end_s = 0.1;
+        check_committed(&quick, &dir).unwrap();
+        // another rheology, another gate, another VOF cell: stale
+        let mut other = scene.clone();
+        if let isph::scene::Rheology::HerschelBulkley { yield_stress_pa, .. } = &mut other.fluid.rheology {
+            *yield_stress_pa = 30.0;
+        }
+        let e = check_committed(&other, &dir).unwrap_err().to_string();
+        assert!(e.contains("another version") && e.contains("regenerate"), "{e}");
+        let mut moved = scene.clone();
+        moved.walls[1].points_m[0][1] = 0.04;
+        assert!(check_committed(&moved, &dir).is_err());
+        let mut cell = scene;
+        cell.vof.as_mut().unwrap().cell_m = 0.005;
+        assert!(check_committed(&cell, &dir).is_err());
+    }
 }

@@ -33,10 +33,11 @@ pub struct CaseInfo {
 /// decomposed for `np` processes when `np` > 1.
 pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<CaseInfo, CaseError> {
     let vof = scene.vof.as_ref().ok_or_else(|| CaseError::NoVof(scene.name.clone()))?;
-    if !(cell.is_finite() && cell > 0.0) {
+    // the range of vof.cell_m; it also keeps the cell counts far from overflow
+    if !(1e-5..=1.0).contains(&cell) {
         return Err(CaseError::Unsupported {
             field: "--cell".into(),
-            why: format!("{cell} is not a cell size; give a length > 0 in metres"),
+            why: format!("{cell} m; give a cell size in [1e-5, 1] m"),
         });
     }
     let layout = Layout::from_scene(scene, cell)?;
@@ -50,6 +51,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
     let rho = scene.fluid.density_kg_m3;
     let (viscosity_model, mud_block, nu0) = mud_transport(scene, rho)?;
 
+    clear_stale(dir)?;
     for sub in ["system", "constant", "0"] {
         std::fs::create_dir_all(dir.join(sub)).map_err(|e| CaseError::io(&dir.join(sub), e))?;
     }
@@ -99,6 +101,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
         ),
     )?;
     put("0/alpha.mud", alpha_field(scene, &layout))?;
+    write_scene(scene, &dir.join("scene.toml"))?;
     put(
         "0/U",
         field_file("volVectorField", "U", "[0 1 -1 0 0 0 0]", "uniform (0 0 0)", U_BC),
@@ -114,6 +117,39 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
         viscosity_model,
         nu0_m2_s: nu0,
     })
+}
+
+/// Writes the scene as TOML (after validation and defaults), the provenance of a case or of
+/// sampled results.
+pub fn write_scene(scene: &Scene, path: &Path) -> Result<(), CaseError> {
+    let text = toml::to_string(scene).map_err(|e| CaseError::Write(format!("{}: {e}", path.display())))?;
+    isph::output::write_atomic(path, text.as_bytes()).map_err(|e| CaseError::Write(e.to_string()))
+}
+
+/// Removes what an earlier case in `dir` left that the new one would not overwrite: the mesh,
+/// time directories other than 0, processor directories and logs.
+fn clear_stale(dir: &Path) -> Result<(), CaseError> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(());
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        let time_dir = name.parse::<f64>().is_ok() && name != "0";
+        if time_dir || name.starts_with("processor") || name.starts_with("log.") {
+            let p = e.path();
+            let r = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+            r.map_err(|err| CaseError::io(&p, err))?;
+        }
+    }
+    let mesh = dir.join("constant").join("polyMesh");
+    if mesh.exists() {
+        std::fs::remove_dir_all(&mesh).map_err(|e| CaseError::io(&mesh, e))?;
+    }
+    Ok(())
 }
 
 /// The largest interval of which every output time and the history interval are multiples,
@@ -161,6 +197,17 @@ fn mud_transport(scene: &Scene, rho: f64) -> Result<(String, String, Option<f64>
         field: "fluid.rheology".into(),
         why: "an inviscid fluid has no VOF counterpart here; give it a viscosity".into(),
     })?;
+    let rest = law.rest_viscosity();
+    if !matches!(law, Law::Newtonian { .. }) && (rest.is_nan() || rest <= 0.0) {
+        // OpenFOAM's laws are capped at nu0 / nuMax, set at the rest viscosity: zero for a
+        // shear-thickening law without yield stress would make the mud inviscid
+        return Err(CaseError::Unsupported {
+            field: "fluid.rheology".into(),
+            why: "a law whose viscosity at rest is 0 (shear-thickening, index > 1, without a yield \
+                  stress) has no cap to give OpenFOAM's nu0 / nuMax"
+                .into(),
+        });
+    }
     let mut s = String::from("mud\n{\n");
     let out = match law {
         Law::Newtonian { mu_pa_s } => {

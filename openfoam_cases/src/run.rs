@@ -122,6 +122,11 @@ pub fn run(scene: &Scene, out: &Path, cell: f64, np: usize) -> Result<VofSummary
     if case.exists() {
         std::fs::remove_dir_all(&case).map_err(|e| CaseError::io(&case, e))?;
     }
+    let surface = out.join("surface");
+    if surface.exists() {
+        // isolines of an earlier run at other times would be taken for this one's
+        std::fs::remove_dir_all(&surface).map_err(|e| CaseError::io(&surface, e))?;
+    }
     let info = write_case(scene, cell, &case, np)?;
     let t_end = scene.numerics.t_end_s;
     utility(&case, "blockMesh", "blockMesh", &[], None)?;
@@ -227,6 +232,9 @@ fn extract(
             format!("stopped at t = {end_time} s")
         },
     };
+    // the scene the results belong to, so that a committed reference can be checked against
+    // the scene file it is compared for
+    crate::case::write_scene(scene, &out.join("scene.toml"))?;
     let json = serde_json::to_string_pretty(&summary).expect("plain data");
     output::write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(|e| CaseError::Write(e.to_string()))?;
     if !finished {
