@@ -20,10 +20,8 @@ fn gates_run_to_the_end_and_follow_the_vof_surface() {
         assert_eq!(s.poisson_not_converged, 0, "{file}");
         let name = file.trim_end_matches(".toml");
         for t in compare::gate::PROFILE_TIMES {
-            let label = format!("{}.csv", isph::output::time_label(t));
-            let a = compare::profile::read_isolines(&out.join("surface").join(&label)).unwrap();
-            let b = compare::profile::read_isolines(&data().join("reference").join(name).join("surface").join(&label))
-                .unwrap();
+            let a = compare::profile::read_surface(&out, t).unwrap();
+            let b = compare::profile::read_surface(&data().join("reference").join(name), t).unwrap();
             let d = compare::profile::height_difference(&a, &b, 0.0, 0.7, 0.001);
             let (rms, n) = (d.rms_m, d.points);
             eprintln!("{name} t = {t}: RMS {:.2} mm over {n} points", 1e3 * rms);

@@ -133,9 +133,8 @@ fn coarse_gate_runs_through_interfoam_like_its_committed_reference() {
     }
     let reference = data().join("reference").join("gate_regular").join("coarse_5mm");
     for t in [0.05, 0.12, 0.19] {
-        let name = format!("{}.csv", isph::output::time_label(t));
-        let a = compare::profile::read_isolines(&out.join("surface").join(&name)).unwrap();
-        let b = compare::profile::read_isolines(&reference.join("surface").join(&name)).unwrap();
+        let a = compare::profile::read_surface(&out, t).unwrap();
+        let b = compare::profile::read_surface(&reference, t).unwrap();
         let d = compare::profile::height_difference(&a, &b, 0.0, 0.7, 0.001);
         let (rms, n) = (d.rms_m, d.points);
         assert!(n > 500, "t = {t}: profiles overlap on {n} points only");

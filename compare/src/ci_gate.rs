@@ -6,7 +6,7 @@
 //! the gate too.
 
 use crate::gate::{difference, PROFILE_TIMES};
-use crate::profile::{isoline_front, read_isolines};
+use crate::profile::{isoline_front, read_surface};
 use crate::CompareError;
 use isph::run::run_with;
 use isph::Scene;
@@ -106,6 +106,7 @@ pub fn check(scene: Scene, data: &Path, out: &Path) -> Result<Vec<GateRow>, Comp
         passed: value.is_finite() && value <= limit.limit,
     };
     let (x0, x1) = crate::gate::tank_x(&scene);
+    let depth = crate::gate::initial_depth(&scene);
     if let Err(e) = run_with(scene, out, true) {
         eprintln!("CI gate: {name} failed to run: {e}");
         return Ok(vec![row(f64::NAN, f64::NAN)]);
@@ -114,19 +115,15 @@ pub fn check(scene: Scene, data: &Path, out: &Path) -> Result<Vec<GateRow>, Comp
     match limit.quantity {
         Quantity::SurfaceRms => {
             for t in PROFILE_TIMES {
-                let file = format!("{}.csv", isph::output::time_label(t));
-                let a = read_isolines(&out.join("surface").join(&file))?;
-                let b = read_isolines(&reference.join("surface").join(&file))?;
-                rows.push(row(t, difference(&name, t, &a, &b, x0, x1).rms_m));
+                let (a, b) = (read_surface(out, t)?, read_surface(&reference, t)?);
+                rows.push(row(t, difference(&name, t, &a, &b, (x0, x1), depth).rms_m));
             }
         }
         Quantity::FrontError => {
             // one definition for both solvers: the tip of the 0.5 isoline at the output times,
             // against the distance the VOF front has travelled since t = 0
-            let tip = |dir: &Path, t: f64| -> Result<Option<f64>, CompareError> {
-                let file = format!("{}.csv", isph::output::time_label(t));
-                Ok(isoline_front(&read_isolines(&dir.join("surface").join(file))?))
-            };
+            let tip =
+                |dir: &Path, t: f64| -> Result<Option<f64>, CompareError> { Ok(isoline_front(&read_surface(dir, t)?)) };
             let start = tip(&reference, 0.0)?.unwrap_or(f64::NAN);
             for t in [0.2, 0.4, 0.6] {
                 let e = match (tip(out, t)?, tip(&reference, t)?) {

@@ -5,7 +5,7 @@
 use crate::data::Dataset;
 use crate::fields::read_particles;
 use crate::plot::{particle_chart, vector_chart, xy_chart, Series, Style, PALETTE};
-use crate::profile::{height_difference, polyline_distance, profile, read_isolines};
+use crate::profile::{height_difference, isoline_front, polyline_distance, profile, read_surface};
 use crate::vof::VofResult;
 use crate::CompareError;
 use isph::run::Summary;
@@ -35,6 +35,9 @@ pub struct ProfileDifference {
     pub hausdorff_m: f64,
     /// The reference depth the relative norms divide by: the deepest initial fluid [m].
     pub depth_m: f64,
+    /// Front of each solver by the tip of its 0.5 isoline [m] (NaN without isolines).
+    pub isph_front_m: f64,
+    pub reference_front_m: f64,
 }
 
 /// Depth of the deepest initial fluid above the lowest wall point [m].
@@ -58,14 +61,15 @@ pub fn initial_depth(scene: &Scene) -> f64 {
     top - bed
 }
 
-/// All differences of two surface files' isolines, eta on [x0, x1].
+/// All differences of two surface files' isolines, eta on [x0, x1]; `depth_m` is the
+/// reference depth of the relative norms.
 pub fn difference(
     scene: &str,
     t: f64,
     a: &[Vec<(f64, f64)>],
     b: &[Vec<(f64, f64)>],
-    x0: f64,
-    x1: f64,
+    (x0, x1): (f64, f64),
+    depth_m: f64,
 ) -> ProfileDifference {
     let h = height_difference(a, b, x0, x1, PROFILE_STEP_M);
     let d = polyline_distance(a, b, PROFILE_STEP_M);
@@ -77,7 +81,9 @@ pub fn difference(
         points: h.points,
         mean_distance_m: d.map_or(f64::NAN, |d| d.mean_symmetric_m),
         hausdorff_m: d.map_or(f64::NAN, |d| d.hausdorff_m),
-        depth_m: f64::NAN,
+        depth_m,
+        isph_front_m: isoline_front(a).unwrap_or(f64::NAN),
+        reference_front_m: isoline_front(b).unwrap_or(f64::NAN),
     }
 }
 
@@ -85,10 +91,6 @@ pub struct GateReport {
     pub figures: Vec<PathBuf>,
     pub markdown: String,
     pub differences: Vec<ProfileDifference>,
-}
-
-fn surface_file(dir: &Path, t: f64) -> PathBuf {
-    dir.join("surface").join(format!("{}.csv", isph::output::time_label(t)))
 }
 
 /// The x range the walls span [m].
@@ -109,15 +111,13 @@ pub fn surface_overlay(
 ) -> Result<(Vec<PathBuf>, Vec<ProfileDifference>), CompareError> {
     let name = &scene.name;
     let (x0, x1) = tank_x(scene);
+    let depth = initial_depth(scene);
     let mut series = Vec::new();
     let mut differences = Vec::new();
     for (k, &t) in times.iter().enumerate() {
-        let a = read_isolines(&surface_file(isph_dir, t))?;
-        let b = read_isolines(&surface_file(&vof.dir, t))?;
-        differences.push(ProfileDifference {
-            depth_m: initial_depth(scene),
-            ..difference(name, t, &a, &b, x0, x1)
-        });
+        let a = read_surface(isph_dir, t)?;
+        let b = read_surface(&vof.dir, t)?;
+        differences.push(difference(name, t, &a, &b, (x0, x1), depth));
         series.push(Series {
             label: format!("ISPH, t = {t} s"),
             points: profile(&a, x0, x1, PROFILE_STEP_M),

@@ -122,12 +122,13 @@ pub fn report(
         )
         .unwrap();
     }
+    // the output times of the paper's Figs. 2 and 4-6 the run reached
+    let times: Vec<f64> = [0.2, 0.4, 0.6]
+        .into_iter()
+        .filter(|&t| t <= s.t_reached_s + 1e-9)
+        .collect();
     let mut overlay_figures = Vec::new();
     if let (Some(v), Some(scene)) = (vof, scene) {
-        let times: Vec<f64> = [0.2, 0.4, 0.6]
-            .into_iter()
-            .filter(|&t| t <= s.t_reached_s + 1e-9)
-            .collect();
         let (figs_, diffs) = crate::gate::surface_overlay(
             scene,
             run_dir,
@@ -139,22 +140,20 @@ pub fn report(
         overlay_figures = figs_;
         writeln!(md, "![surface](figures/surface_dambreak_mud.png)\n").unwrap();
         md.push_str(&crate::gate::difference_table(&diffs));
-        surface_differences = diffs;
         // the front by one definition for both solvers: the tip of the 0.5 isoline
         writeln!(
             md,
             "Front by the tip of the 0.5 isoline, the same definition for both solvers:\n\n| t [s] | ISPH [m] | VOF [m] | difference [m] |\n|---:|---:|---:|---:|"
         )
         .unwrap();
-        for &t in &times {
-            let file = format!("{}.csv", isph::output::time_label(t));
-            let a = crate::profile::read_isolines(&run_dir.join("surface").join(&file))?;
-            let b = crate::profile::read_isolines(&v.dir.join("surface").join(&file))?;
-            if let (Some(xa), Some(xb)) = (crate::profile::isoline_front(&a), crate::profile::isoline_front(&b)) {
-                writeln!(md, "| {t:.1} | {xa:.3} | {xb:.3} | {:+.3} |", xa - xb).unwrap();
-                isoline_fronts.push((t, xa - xb, v.source));
+        for d in &diffs {
+            let (xa, xb) = (d.isph_front_m, d.reference_front_m);
+            if xa.is_finite() && xb.is_finite() {
+                writeln!(md, "| {:.1} | {xa:.3} | {xb:.3} | {:+.3} |", d.t_s, xa - xb).unwrap();
+                isoline_fronts.push((d.t_s, xa - xb, v.source));
             }
         }
+        surface_differences = diffs;
         writeln!(md).unwrap();
     }
     let experiments = experiment_files(data)?;
@@ -283,10 +282,6 @@ pub fn report(
     .unwrap();
 
     // particles at the output times (paper Figs. 4-6): velocity vectors, pressure, T.P
-    let times: Vec<f64> = [0.2, 0.4, 0.6]
-        .into_iter()
-        .filter(|&t| t <= s.t_reached_s + 1e-9)
-        .collect();
     let x_hi = front.last().map_or(1.0, |p| p.1) + 0.05;
     let (panels, panel_md) =
         crate::gate::field_panels("dambreak_mud", run_dir, &times, ((0.0, x_hi), (0.0, 0.13)), figs)?;

@@ -42,6 +42,12 @@ pub fn read_isolines(path: &Path) -> Result<Vec<Vec<(f64, f64)>>, CompareError> 
     Ok(lines)
 }
 
+/// The isolines a result directory holds for time `t`: `<dir>/surface/t_<t>.csv`, the file
+/// both `isph` and `openfoam_cases` write.
+pub fn read_surface(dir: &Path, t: f64) -> Result<Vec<Vec<(f64, f64)>>, CompareError> {
+    read_isolines(&dir.join("surface").join(format!("{}.csv", isph::output::time_label(t))))
+}
+
 /// eta(x) [m] of the uppermost crossing at x, or None.
 pub fn elevation(lines: &[Vec<(f64, f64)>], x: f64) -> Option<f64> {
     let mut top: Option<f64> = None;

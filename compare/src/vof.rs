@@ -51,31 +51,38 @@ pub fn vof_result(scene: &Scene, data: &Path, out: &Path, mode: VofMode, np: usi
                 if openfoam_cases::locate().is_some() { "" } else { "not " }
             )));
         }
-        check_committed(scene, &dir)?;
         dir
     };
+    let result = read_result(dir, if live { "live" } else { "committed" })?;
+    if !live {
+        check_committed(scene, &result)?;
+    }
+    Ok(result)
+}
+
+/// The VOF result in `dir`, from its `summary.json`.
+fn read_result(dir: PathBuf, source: &'static str) -> Result<VofResult, CompareError> {
     let path = dir.join("summary.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| CompareError::Read {
+    let err = |message: String| CompareError::Read {
         path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
-    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| CompareError::Read {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    })?;
+        message,
+    };
+    let text = std::fs::read_to_string(&path).map_err(|e| err(e.to_string()))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| err(e.to_string()))?;
     Ok(VofResult {
-        dir,
-        source: if live { "live" } else { "committed" },
+        source,
         cell_m: v["cell_m"].as_f64().unwrap_or(f64::NAN),
         cells: v["cells"].as_u64().unwrap_or(0) as usize,
         execution_time_s: v["execution_time_s"].as_f64().unwrap_or(f64::NAN),
+        dir,
     })
 }
 
 /// A committed reference must have been made for this scene: the same gravity, fluid, regions
 /// and walls (its `scene.toml`) and the scene's VOF cell size (its `summary.json`). The ISPH
 /// numerics and the end time may differ (a quick report runs coarser and shorter).
-fn check_committed(scene: &Scene, dir: &Path) -> Result<(), CompareError> {
+fn check_committed(scene: &Scene, reference: &VofResult) -> Result<(), CompareError> {
+    let dir = &reference.dir;
     let regenerate = format!(
         "regenerate it with: cargo run --release -p openfoam_cases -- run data/scenes/{}.toml --out {} --np 2",
         scene.name,
@@ -96,14 +103,10 @@ fn check_committed(scene: &Scene, dir: &Path) -> Result<(), CompareError> {
         ))
         .expect("plain data")
     };
-    let summary = std::fs::read_to_string(dir.join("summary.json")).unwrap_or_default();
-    let cell_m = serde_json::from_str::<serde_json::Value>(&summary)
-        .ok()
-        .and_then(|v| v["cell_m"].as_f64());
-    let same_cell = match (cell_m, scene.vof.as_ref()) {
-        (Some(c), Some(v)) => (c - v.cell_m).abs() <= 1e-9 * v.cell_m,
-        _ => false,
-    };
+    let same_cell = scene
+        .vof
+        .as_ref()
+        .is_some_and(|v| (reference.cell_m - v.cell_m).abs() <= 1e-9 * v.cell_m);
     if key(&made_for) != key(scene) || !same_cell {
         return Err(CompareError::Vof(format!(
             "the committed reference in {} was made for another version of scene {} (gravity, fluid, \
@@ -129,7 +132,7 @@ mod tests {
     #[test]
     fn a_committed_reference_must_match_its_scene() {
         let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
-        let dir = data.join("reference").join("gate_regular");
+        let dir = read_result(data.join("reference").join("gate_regular"), "committed").unwrap();
         let scene = shipped("gate_regular");
         check_committed(&scene, &dir).unwrap();
         // coarser ISPH numerics and a shorter run are fine

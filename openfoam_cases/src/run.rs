@@ -175,19 +175,21 @@ fn extract(
     let mut front_rows = Vec::new();
     let mut end_time = 0.0;
     let mut final_front = f64::NAN;
+    let grid = sample::Grid::new(&info.layout);
     for (t, dir) in sample::time_dirs(case)? {
         let alpha = sample::read_scalar_field(&dir.join("alpha.mud"), n)?;
         if alpha.iter().any(|a| !a.is_finite()) {
             return Err(CaseError::Sample(format!("{}: alpha.mud is not finite", dir.display())));
         }
+        let alpha = grid.field(&alpha);
         // no mud on the bed (NaN) leaves the row out: front.csv holds numbers only
-        final_front = sample::front(&info.layout, &alpha);
+        final_front = grid.front(&alpha);
         if final_front.is_finite() {
             front_rows.push(vec![t, final_front]);
         }
         end_time = t;
         if scene.output.surface && scene.output.times_s.iter().any(|&o| (o - t).abs() < 1e-9) {
-            let lines = sample::isolines(&info.layout, &alpha);
+            let lines = grid.isolines(&alpha);
             let path = out.join("surface").join(format!("{}.csv", output::time_label(t)));
             output::write_surface(&path, &lines).map_err(|e| CaseError::Write(e.to_string()))?;
         }

@@ -56,43 +56,65 @@ pub fn read_scalar_field(path: &Path, n_cells: usize) -> Result<Vec<f64>, CaseEr
     Ok(values)
 }
 
-/// The alpha field on the global tensor grid of cell centres (x fastest); NaN in plate cells.
-pub fn to_grid(layout: &Layout, alpha: &[f64]) -> (Vec<f64>, usize, usize) {
-    let (nx, ny) = (layout.nx.iter().sum::<usize>(), layout.ny.iter().sum::<usize>());
-    let mut g = vec![f64::NAN; nx * ny];
-    for (&(ix, iy), &a) in layout.cell_order().iter().zip(alpha) {
-        g[iy * nx + ix] = a;
-    }
-    (g, nx, ny)
+/// The geometry the sampling needs, derived once per run from the layout: where each OpenFOAM
+/// cell sits on the global (ix, iy) grid, and the cell centres.
+pub struct Grid {
+    order: Vec<(usize, usize)>,
+    nx: usize,
+    ny: usize,
+    xc: Vec<f64>,
+    yc: Vec<f64>,
+    right: f64,
 }
 
-/// The alpha = 0.5 isolines [m].
-pub fn isolines(layout: &Layout, alpha: &[f64]) -> Vec<Vec<Vec2>> {
-    let (g, nx, ny) = to_grid(layout, alpha);
-    let (xc, yc) = layout.centres();
-    let masked: Vec<bool> = g.iter().map(|v| v.is_nan()).collect();
-    let g: Vec<f64> = g.iter().map(|v| if v.is_nan() { 0.0 } else { *v }).collect();
-    isph::surface::contour(&g, &masked, nx, ny, 0.5, |i, j| Vec2::new(xc[i], yc[j]))
-}
-
-/// The front [m]: the largest x at which alpha on the bottom row of cells falls through 0.5,
-/// interpolated linearly between cell centres; the right wall if the row is full to it.
-pub fn front(layout: &Layout, alpha: &[f64]) -> f64 {
-    let (g, nx, _) = to_grid(layout, alpha);
-    let (xc, _) = layout.centres();
-    let row = &g[..nx];
-    let right = *layout.x_breaks.last().expect("two breaks at least");
-    let mut front = f64::NAN;
-    for i in 0..nx {
-        if row[i] >= 0.5 {
-            front = match row.get(i + 1) {
-                Some(&b) if b < 0.5 => xc[i] + (row[i] - 0.5) / (row[i] - b) * (xc[i + 1] - xc[i]),
-                None => right,
-                _ => continue,
-            };
+impl Grid {
+    pub fn new(layout: &Layout) -> Self {
+        let (xc, yc) = layout.centres();
+        Grid {
+            order: layout.cell_order(),
+            nx: xc.len(),
+            ny: yc.len(),
+            xc,
+            yc,
+            right: *layout.x_breaks.last().expect("two breaks at least"),
         }
     }
-    front
+
+    /// A cell field (OpenFOAM order) on the global grid, x fastest; NaN in plate cells.
+    pub fn field(&self, values: &[f64]) -> Vec<f64> {
+        let mut g = vec![f64::NAN; self.nx * self.ny];
+        for (&(ix, iy), &a) in self.order.iter().zip(values) {
+            g[iy * self.nx + ix] = a;
+        }
+        g
+    }
+
+    /// The 0.5 isolines of a gridded alpha field [m].
+    pub fn isolines(&self, g: &[f64]) -> Vec<Vec<Vec2>> {
+        let masked: Vec<bool> = g.iter().map(|v| v.is_nan()).collect();
+        let g: Vec<f64> = g.iter().map(|v| if v.is_nan() { 0.0 } else { *v }).collect();
+        isph::surface::contour(&g, &masked, self.nx, self.ny, 0.5, |i, j| {
+            Vec2::new(self.xc[i], self.yc[j])
+        })
+    }
+
+    /// The front [m] of a gridded alpha field: the largest x at which alpha on the bottom row of
+    /// cells falls through 0.5, interpolated linearly between cell centres; the right wall if
+    /// the row is full to it.
+    pub fn front(&self, g: &[f64]) -> f64 {
+        let (row, xc) = (&g[..self.nx], &self.xc);
+        let mut front = f64::NAN;
+        for i in 0..self.nx {
+            if row[i] >= 0.5 {
+                front = match row.get(i + 1) {
+                    Some(&b) if b < 0.5 => xc[i] + (row[i] - 0.5) / (row[i] - b) * (xc[i + 1] - xc[i]),
+                    None => self.right,
+                    _ => continue,
+                };
+            }
+        }
+        front
+    }
 }
 
 #[cfg(test)]
@@ -128,7 +150,8 @@ mod tests {
             })
             .collect();
         // between centre 0.35 (1.0) and 0.45 (0.25): 0.5 at 0.35 + 0.5/0.75 * 0.1
-        assert!((front(&l, &alpha) - (0.35 + 0.1 * 0.5 / 0.75)).abs() < 1e-12);
+        let grid = Grid::new(&l);
+        assert!((grid.front(&grid.field(&alpha)) - (0.35 + 0.1 * 0.5 / 0.75)).abs() < 1e-12);
     }
 
     #[test]
@@ -140,7 +163,8 @@ mod tests {
             .iter()
             .map(|&(_, j)| if j < 2 { 1.0 } else { 0.0 })
             .collect();
-        let lines = isolines(&l, &alpha);
+        let grid = Grid::new(&l);
+        let lines = grid.isolines(&grid.field(&alpha));
         assert_eq!(lines.len(), 1);
         // linear interpolation between centres 0.15 (1) and 0.25 (0) puts 0.5 at 0.2
         assert!(lines[0].iter().all(|q| (q.y - 0.2).abs() < 1e-12));
