@@ -7,11 +7,12 @@
 //! `krylov` (CG, BiCGSTAB, preconditioners), `rheology` (Eq. 27 and regularisations),
 //! `turbulence` (Smagorinsky, Eqs. 5-8), `viscosity` (the viscous stage: `operators` Eqs. 23-24
 //! and Morris, `implicit` backward Euler), `shifting`, `timestep`,
-//! `simulation` (one step), `run` (a whole run with outputs), `scene` (TOML scenes), `output`,
+//! `simulation` (one step), `run` (a whole run with outputs), `checkpoint` (save and resume), `scene` (TOML scenes), `output`,
 //! `surface` (free-surface isoline), `diagnostics` (Eq. 28, front), `bench`.
 
 pub mod bench;
 pub mod boundary;
+pub mod checkpoint;
 pub mod diagnostics;
 pub mod geometry;
 pub mod kernel;

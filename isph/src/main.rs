@@ -1,7 +1,8 @@
 //! The `isph` command: run a scene, or benchmark the time step.
 
 use clap::{Parser, Subcommand};
-use isph::run::{apply_overrides, default_out, run_with, RunOptions};
+use isph::checkpoint::Checkpoint;
+use isph::run::{apply_overrides, default_out, execute, Control, RunOptions, Start};
 use isph::Scene;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -21,11 +22,24 @@ struct Cli {
 enum Command {
     /// Runs a scene and writes summary.json, front.csv, density_error.csv, surface/ and fields/.
     Run {
-        /// Scene file (TOML).
-        scene: PathBuf,
+        /// Scene file (TOML); not with --resume.
+        #[arg(required_unless_present = "resume", conflicts_with = "resume")]
+        scene: Option<PathBuf>,
+        /// Continue the run saved in this checkpoint (checkpoints/t_<time>.json of a run with
+        /// output.checkpoint_interval_s, or checkpoints/last_good.json of a failed one).
+        /// Outputs go to the checkpoint's run directory unless --out is given.
+        #[arg(long, conflicts_with_all = ["dx", "t_end", "checkpoint_every"])]
+        resume: Option<PathBuf>,
         /// Output directory [default: runs/<scene name>].
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Checkpoint interval [s] of simulated time, overriding output.checkpoint_interval_s.
+        #[arg(long = "checkpoint-every")]
+        checkpoint_every: Option<f64>,
+        /// Fault injection for testing: STEP:PARTICLE puts a NaN into that fluid particle's
+        /// predicted velocity at that step.
+        #[arg(long = "inject-nan", hide = true, value_parser = parse_fault)]
+        inject_nan: Option<isph::simulation::Fault>,
         /// Particle spacing [m], overriding numerics.dx_m.
         #[arg(long)]
         dx: Option<f64>,
@@ -52,6 +66,22 @@ enum Command {
         #[arg(long)]
         threads: Option<usize>,
     },
+}
+
+fn parse_fault(s: &str) -> Result<isph::simulation::Fault, String> {
+    let (a, b) = s
+        .split_once(':')
+        .ok_or_else(|| format!("`{s}`: expected STEP:PARTICLE, e.g. 10:0"))?;
+    let step = a
+        .parse()
+        .map_err(|_| format!("`{a}`: the step must be an integer >= 1"))?;
+    let particle = b
+        .parse()
+        .map_err(|_| format!("`{b}`: the particle must be an integer >= 0"))?;
+    if step == 0 {
+        return Err("the step must be >= 1".into());
+    }
+    Ok(isph::simulation::Fault { step, particle })
 }
 
 fn set_threads(n: Option<usize>) -> Result<(), String> {
@@ -82,23 +112,58 @@ fn real_main() -> Result<(), String> {
     match cli.command {
         Command::Run {
             scene,
+            resume,
             out,
             dx,
             t_end,
             threads,
             quiet,
+            checkpoint_every,
+            inject_nan,
         } => {
             set_threads(threads)?;
-            let opts = RunOptions {
-                dx_m: dx,
-                t_end_s: t_end,
+            let control = Control {
                 quiet,
+                fault: inject_nan,
             };
-            let scene = Scene::from_file(&scene).map_err(|e| e.to_string())?;
-            let scene = apply_overrides(scene, &opts).map_err(|e| e.to_string())?;
-            let out = out.unwrap_or_else(|| default_out(&scene));
+            let (out, start) = match (scene, resume) {
+                (_, Some(ckpt)) => {
+                    let c = Checkpoint::read(&ckpt).map_err(|e| e.to_string())?;
+                    // a checkpoint lives in <run>/checkpoints/
+                    let run_dir = ckpt
+                        .parent()
+                        .and_then(|d| d.parent())
+                        .map(PathBuf::from)
+                        .unwrap_or_else(|| default_out(&c.scene));
+                    let out = out.unwrap_or(run_dir);
+                    (
+                        out,
+                        Start::Checkpoint {
+                            checkpoint: Box::new(c),
+                            path: ckpt,
+                        },
+                    )
+                }
+                (Some(scene), None) => {
+                    let opts = RunOptions {
+                        dx_m: dx,
+                        t_end_s: t_end,
+                        quiet,
+                    };
+                    let mut scene = Scene::from_file(&scene).map_err(|e| e.to_string())?;
+                    if let Some(c) = checkpoint_every {
+                        scene.output.checkpoint_interval_s = Some(c);
+                    }
+                    let scene = apply_overrides(scene, &opts).map_err(|e| e.to_string())?;
+                    (
+                        out.unwrap_or_else(|| default_out(&scene)),
+                        Start::Scene(Box::new(scene)),
+                    )
+                }
+                (None, None) => unreachable!("clap requires a scene or --resume"),
+            };
             let (s, _) =
-                run_with(scene, &out, quiet).map_err(|e| format!("{e} (outputs so far are in {})", out.display()))?;
+                execute(start, &out, &control).map_err(|e| format!("{e} (outputs so far are in {})", out.display()))?;
             println!(
                 "{}: {} fluid + {} wall particles, {} steps to t = {:.4} s in {:.2} s wall ({:.3e} particle-steps/s), mean Poisson iterations {:.1}, density error {:.3e}, status {}",
                 s.scene,

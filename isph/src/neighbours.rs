@@ -110,19 +110,33 @@ impl Grid {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
+        // Cells of at least the support, so that the 3 x 3 cells around a particle hold all its
+        // neighbours. A particle flung far away must not make more cells than memory holds: past
+        // 4 cells per particle the cells grow (the search stays complete, only slower).
+        let span = hi - lo;
+        let natural_x = match periodic {
+            Some(p) => (p.length() / support).floor().max(1.0),
+            None => (span.x / support).floor() + 1.0,
+        };
+        let natural_y = (span.y / support).floor() + 1.0;
+        let limit = (4 * pos.len()).max(1024) as f64;
+        let scale = (natural_x * natural_y / limit).sqrt().max(1.0);
+        let max_nx = (natural_x / scale).floor().max(1.0);
+        let max_ny = (limit / max_nx).floor().max(1.0);
         let (nx, cx, px) = match periodic {
             Some(p) => {
                 lo.x = p.x_min;
-                let n = ((p.length() / support).floor() as usize).max(1);
-                (n, p.length() / n as f64, n >= 3)
+                let n = natural_x.min(max_nx);
+                (n as usize, p.length() / n, n >= 3.0)
             }
             None => {
-                let n = (((hi.x - lo.x) / support).floor() as usize + 1).max(1);
-                (n, support, false)
+                let n = natural_x.min(max_nx);
+                (n as usize, (span.x / n).max(support), false)
             }
         };
-        let ny = (((hi.y - lo.y) / support).floor() as usize + 1).max(1);
-        let cell = Vec2::new(cx, support);
+        let ny_f = natural_y.min(max_ny);
+        let (ny, cy) = (ny_f as usize, (span.y / ny_f).max(support));
+        let cell = Vec2::new(cx, cy);
         let mut grid = Self {
             lo,
             cell,

@@ -105,7 +105,7 @@ pub fn lattice_origin(scene: &Scene) -> Vec2 {
     region_bbox(&scene.fluid.regions[0]).0
 }
 
-fn region_bbox(r: &Region) -> (Vec2, Vec2) {
+pub(crate) fn region_bbox(r: &Region) -> (Vec2, Vec2) {
     match r {
         Region::Rectangle {
             x_min_m,

@@ -1,10 +1,11 @@
 //! A whole run: time loop, output times, histories and the summary, as `isph run` does it.
 
+use crate::checkpoint::{Checkpoint, CheckpointError, RunState, SimState};
 use crate::diagnostics;
 use crate::output::{self, ExtraField, OutputError};
 use crate::progress::{Progress, StepInfo};
 use crate::scene::Scene;
-use crate::simulation::{SimError, Simulation, StageTimes};
+use crate::simulation::{Fault, SimError, Simulation, StageTimes};
 use crate::surface;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -15,8 +16,12 @@ use std::time::Instant;
 pub enum RunError {
     #[error(transparent)]
     Sim(#[from] SimError),
+    #[error("{source}; the last good state is in {}", last_good.display())]
+    Stopped { source: SimError, last_good: PathBuf },
     #[error(transparent)]
     Output(#[from] OutputError),
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
 }
 
 /// Options of a run that are not part of the scene.
@@ -78,6 +83,8 @@ pub struct Summary {
     pub particle_steps_per_s: f64,
     pub stage_seconds: StageTimes,
     pub output_times_s: Vec<f64>,
+    /// The checkpoint with the last good state of a run that stopped unstable.
+    pub last_good_checkpoint: Option<String>,
 }
 
 /// Applies the command-line overrides to a scene and validates the result.
@@ -91,6 +98,9 @@ pub fn apply_overrides(mut scene: Scene, opts: &RunOptions) -> Result<Scene, cra
         if let Some(h) = scene.output.history_interval_s {
             scene.output.history_interval_s = Some(h.min(t));
         }
+        if let Some(c) = scene.output.checkpoint_interval_s {
+            scene.output.checkpoint_interval_s = Some(c.min(t));
+        }
     }
     scene.validate()?;
     Ok(scene)
@@ -103,49 +113,122 @@ pub fn run(scene: Scene, out: &Path) -> Result<Summary, RunError> {
 
 /// As `run`, optionally without progress display, also returning the final state.
 pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simulation), RunError> {
+    let control = Control {
+        quiet,
+        ..Control::default()
+    };
+    execute(Start::Scene(Box::new(scene)), out, &control)
+}
+
+/// Continues the run saved in the checkpoint at `path`, writing into `out`.
+pub fn resume(path: &Path, out: &Path, control: &Control) -> Result<(Summary, Simulation), RunError> {
+    let c = Checkpoint::read(path)?;
+    execute(
+        Start::Checkpoint {
+            checkpoint: Box::new(c),
+            path: path.to_path_buf(),
+        },
+        out,
+        control,
+    )
+}
+
+/// Where a run starts.
+pub enum Start {
+    /// t = 0 of a scene.
+    Scene(Box<Scene>),
+    /// A saved state.
+    Checkpoint { checkpoint: Box<Checkpoint>, path: PathBuf },
+}
+
+/// How a run is driven, beyond its scene.
+#[derive(Debug, Clone, Default)]
+pub struct Control {
+    /// No progress display.
+    pub quiet: bool,
+    /// A fault to inject (tests of the fault handling).
+    pub fault: Option<Fault>,
+}
+
+/// Runs from `start` to the scene's end time, writing every output into `out`. Checkpoints are
+/// written every `output.checkpoint_interval_s`; a run that goes unstable writes its last good
+/// state to `checkpoints/last_good.json` and `fields/last_good.vtu`, its histories and its summary,
+/// and returns the error.
+pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, Simulation), RunError> {
     let wall_start = Instant::now();
     std::fs::create_dir_all(out).map_err(|source| OutputError::Io {
         path: out.to_path_buf(),
         source,
     })?;
-    let mut sim = Simulation::new(scene)?;
+    let (mut sim, resumed) = match start {
+        Start::Scene(scene) => (Simulation::new(*scene)?, None),
+        Start::Checkpoint { checkpoint, path } => {
+            let sim = checkpoint.restore(&path)?;
+            (sim, Some(checkpoint.run))
+        }
+    };
+    sim.fault = control.fault;
     let t_end = sim.scene.numerics.t_end_s;
     let dx = sim.scene.numerics.dx_m;
     let history_dt = sim.scene.output.history_interval_s.unwrap_or(t_end / 200.0);
+    let checkpoint_dt = sim.scene.output.checkpoint_interval_s;
     let out_times = sim.scene.output.times_s.clone();
-    let mass0 = sim.particles.fluid_mass();
-    let mut progress = Progress::new(&sim.scene.name, t_end, quiet);
+    let mut progress = Progress::new(&sim.scene.name, t_end, control.quiet);
 
-    let mut front_rows: Vec<Vec<f64>> = Vec::new();
-    let mut derr_rows: Vec<Vec<f64>> = Vec::new();
-    let mut step_rows: Vec<Vec<f64>> = Vec::new();
-    let mut pvd: Vec<(f64, String)> = Vec::new();
-    let mut limiters: BTreeMap<String, u64> = BTreeMap::new();
-    let (mut it_sum, mut it_max, mut not_conv) = (0usize, 0usize, 0u64);
-    let (mut vit_sum, mut vit_max, mut vnot_conv) = (0usize, 0usize, 0u64);
-    let mut nu_seen = sim.last_nu_max;
-    let (mut dt_min, mut dt_max) = (f64::INFINITY, 0.0f64);
-    let mut wall_corr = 0u64;
-    let mut max_derr = 0.0f64;
-    let mut last_derr = diagnostics::density_error(&sim.particles).0;
-    let mut next_out = 0usize;
-    let mut next_hist = 0.0;
-    let mut status = String::from("completed");
-    let mut error: Option<SimError> = None;
-
-    let record = |sim: &Simulation, front_rows: &mut Vec<Vec<f64>>, derr_rows: &mut Vec<Vec<f64>>| {
+    let record = |sim: &Simulation, st: &mut RunState| {
         let (e_in, e_all, e_max) = diagnostics::density_error(&sim.particles);
-        front_rows.push(vec![
+        st.front_rows.push(vec![
             sim.time,
             diagnostics::front_position(&sim.particles, &sim.nb_star, dx),
         ]);
-        derr_rows.push(vec![
+        st.density_error_rows.push(vec![
             sim.time,
             e_in,
             e_all,
             e_max,
             diagnostics::kinetic_energy(&sim.particles),
         ]);
+    };
+    let write_fields = |sim: &Simulation, label: &str| -> Result<String, OutputError> {
+        let file = format!("{label}.vtu");
+        let speed: Vec<f64> = sim.particles.vel.iter().map(|v| v.norm()).collect();
+        let mut extra = vec![ExtraField {
+            name: "speed",
+            values: &speed,
+        }];
+        // viscous fields on fluid particles, zero on walls
+        let visc = sim.viscous_fields_now();
+        let pad = |f: &[f64]| {
+            let mut v = f.to_vec();
+            v.resize(sim.particles.len(), 0.0);
+            v
+        };
+        let (mu, gamma, tp) = match &visc {
+            Some(f) => (
+                pad(&f.mu[..sim.particles.n_fluid]),
+                pad(&f.shear_rate),
+                f.turbulence_parameter().map(|t| pad(&t)),
+            ),
+            None => (Vec::new(), Vec::new(), None),
+        };
+        if visc.is_some() {
+            extra.push(ExtraField {
+                name: "viscosity_pa_s",
+                values: &mu,
+            });
+            extra.push(ExtraField {
+                name: "shear_rate_1_s",
+                values: &gamma,
+            });
+        }
+        if let Some(tp) = &tp {
+            extra.push(ExtraField {
+                name: "turbulence_parameter",
+                values: tp,
+            });
+        }
+        output::write_vtu(&out.join("fields").join(&file), &sim.particles, &extra)?;
+        Ok(file)
     };
     let write_outputs = |sim: &Simulation, t: f64, pvd: &mut Vec<(f64, String)>| -> Result<(), OutputError> {
         let label = output::time_label(t);
@@ -160,60 +243,50 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
             output::write_surface(&out.join("surface").join(format!("{label}.csv")), &lines)?;
         }
         if sim.scene.output.vtu {
-            let file = format!("{label}.vtu");
-            let speed: Vec<f64> = sim.particles.vel.iter().map(|v| v.norm()).collect();
-            let mut extra = vec![ExtraField {
-                name: "speed",
-                values: &speed,
-            }];
-            // viscous fields on fluid particles, zero on walls
-            let visc = sim.viscous_fields_now();
-            let pad = |f: &[f64]| {
-                let mut v = f.to_vec();
-                v.resize(sim.particles.len(), 0.0);
-                v
-            };
-            let (mu, gamma, tp) = match &visc {
-                Some(f) => (
-                    pad(&f.mu[..sim.particles.n_fluid]),
-                    pad(&f.shear_rate),
-                    f.turbulence_parameter().map(|t| pad(&t)),
-                ),
-                None => (Vec::new(), Vec::new(), None),
-            };
-            if visc.is_some() {
-                extra.push(ExtraField {
-                    name: "viscosity_pa_s",
-                    values: &mu,
-                });
-                extra.push(ExtraField {
-                    name: "shear_rate_1_s",
-                    values: &gamma,
-                });
-            }
-            if let Some(tp) = &tp {
-                extra.push(ExtraField {
-                    name: "turbulence_parameter",
-                    values: tp,
-                });
-            }
-            output::write_vtu(&out.join("fields").join(&file), &sim.particles, &extra)?;
+            let file = write_fields(sim, &label)?;
             pvd.push((t, file));
             output::write_pvd(&out.join("fields").join("fields.pvd"), pvd)?;
         }
         Ok(())
     };
+    let checkpoint = |sim: &Simulation, st: &RunState, path: &Path| -> Result<(), OutputError> {
+        let mut run = st.clone();
+        run.wall_time_before_s += wall_start.elapsed().as_secs_f64();
+        Checkpoint {
+            format: crate::checkpoint::FORMAT,
+            version: env!("CARGO_PKG_VERSION").into(),
+            scene: sim.scene.clone(),
+            sim: SimState::of(sim),
+            run,
+        }
+        .write(path)
+    };
 
-    record(&sim, &mut front_rows, &mut derr_rows);
-    next_hist += history_dt;
-    while next_out < out_times.len() && out_times[next_out] <= 1e-12 {
-        write_outputs(&sim, 0.0, &mut pvd)?;
-        next_out += 1;
-    }
+    let mut st = match resumed {
+        Some(st) => st,
+        None => {
+            let mut st = RunState {
+                mass_initial_kg_per_m: sim.particles.fluid_mass(),
+                nu_seen: sim.last_nu_max,
+                last_density_error: diagnostics::density_error(&sim.particles).0,
+                next_checkpoint_s: checkpoint_dt,
+                ..RunState::default()
+            };
+            record(&sim, &mut st);
+            st.next_history_s = history_dt;
+            while st.next_output < out_times.len() && out_times[st.next_output] <= 1e-12 {
+                write_outputs(&sim, 0.0, &mut st.pvd)?;
+                st.next_output += 1;
+            }
+            st
+        }
+    };
+    let mut status = String::from("completed");
+    let mut error: Option<SimError> = None;
     while sim.time < t_end * (1.0 - 1e-12) {
         let mut event = t_end;
-        if next_out < out_times.len() {
-            event = event.min(out_times[next_out]);
+        if st.next_output < out_times.len() {
+            event = event.min(out_times[st.next_output]);
         }
         let rep = match sim.step(event) {
             Ok(r) => r,
@@ -223,8 +296,8 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
                 break;
             }
         };
-        *limiters.entry(rep.limiter.name().to_string()).or_default() += 1;
-        step_rows.push(vec![
+        *st.limiters.entry(rep.limiter.name().to_string()).or_default() += 1;
+        st.step_rows.push(vec![
             sim.time,
             rep.dt,
             rep.limiter as u8 as f64,
@@ -235,29 +308,39 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
             rep.viscous.map_or(0.0, |v| v.iterations as f64),
         ]);
         if let Some(v) = rep.viscous {
-            vit_sum += v.iterations;
-            vit_max = vit_max.max(v.iterations);
-            vnot_conv += (!v.converged) as u64;
+            st.viscous_iterations_sum += v.iterations;
+            st.viscous_iterations_max = st.viscous_iterations_max.max(v.iterations);
+            st.viscous_not_converged += (!v.converged) as u64;
         }
-        nu_seen = nu_seen.max(sim.last_nu_max);
-        it_sum += rep.projection.solve.iterations;
-        it_max = it_max.max(rep.projection.solve.iterations);
-        not_conv += (!rep.projection.solve.converged) as u64;
-        dt_min = dt_min.min(rep.dt);
-        dt_max = dt_max.max(rep.dt);
-        wall_corr += rep.wall_corrections as u64;
+        st.nu_seen = st.nu_seen.max(sim.last_nu_max);
+        st.poisson_iterations_sum += rep.projection.solve.iterations;
+        st.poisson_iterations_max = st.poisson_iterations_max.max(rep.projection.solve.iterations);
+        st.poisson_not_converged += (!rep.projection.solve.converged) as u64;
+        st.dt_min_s = Some(st.dt_min_s.map_or(rep.dt, |d| d.min(rep.dt)));
+        st.dt_max_s = st.dt_max_s.max(rep.dt);
+        st.wall_corrections += rep.wall_corrections as u64;
         let (e_in, _, _) = diagnostics::density_error(&sim.particles);
-        last_derr = e_in;
-        max_derr = max_derr.max(e_in);
-        if sim.time >= next_hist - 1e-12 * t_end {
-            record(&sim, &mut front_rows, &mut derr_rows);
-            while next_hist <= sim.time + 1e-12 * t_end {
-                next_hist += history_dt;
+        st.last_density_error = e_in;
+        st.max_density_error = st.max_density_error.max(e_in);
+        if sim.time >= st.next_history_s - 1e-12 * t_end {
+            record(&sim, &mut st);
+            while st.next_history_s <= sim.time + 1e-12 * t_end {
+                st.next_history_s += history_dt;
             }
         }
-        if next_out < out_times.len() && (sim.time - out_times[next_out]).abs() <= 1e-9 * t_end.max(1.0) {
-            write_outputs(&sim, out_times[next_out], &mut pvd)?;
-            next_out += 1;
+        if st.next_output < out_times.len() && (sim.time - out_times[st.next_output]).abs() <= 1e-9 * t_end.max(1.0) {
+            write_outputs(&sim, out_times[st.next_output], &mut st.pvd)?;
+            st.next_output += 1;
+        }
+        if let (Some(cdt), Some(next)) = (checkpoint_dt, st.next_checkpoint_s) {
+            if sim.time >= next - 1e-9 * cdt {
+                let mut next = next;
+                while next <= sim.time + 1e-9 * cdt {
+                    next += cdt;
+                }
+                st.next_checkpoint_s = Some(next);
+                checkpoint(&sim, &st, &crate::checkpoint::path_at(out, sim.time))?;
+            }
         }
         progress.update(&StepInfo {
             t: sim.time,
@@ -268,10 +351,18 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
         });
     }
     progress.finish();
-    if front_rows.last().map(|r| r[0]) != Some(sim.time) {
-        record(&sim, &mut front_rows, &mut derr_rows);
+    let mut last_good = None;
+    if error.is_some() {
+        // the step was rolled back: `sim` holds the last good state
+        let path = crate::checkpoint::last_good_path(out);
+        checkpoint(&sim, &st, &path)?;
+        write_fields(&sim, "last_good")?;
+        last_good = Some(path);
     }
-    output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &front_rows)?;
+    if st.front_rows.last().map(|r| r[0]) != Some(sim.time) {
+        record(&sim, &mut st);
+    }
+    output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &st.front_rows)?;
     output::write_csv(
         &out.join("steps.csv"),
         &[
@@ -284,7 +375,7 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
             "wall_corrections",
             "viscous_iterations",
         ],
-        &step_rows,
+        &st.step_rows,
     )?;
     output::write_csv(
         &out.join("density_error.csv"),
@@ -295,10 +386,12 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
             "density_error_max",
             "kinetic_energy_j_per_m",
         ],
-        &derr_rows,
+        &st.density_error_rows,
     )?;
-    let wall_time = wall_start.elapsed().as_secs_f64();
+    let wall_time = st.wall_time_before_s + wall_start.elapsed().as_secs_f64();
     let steps = sim.steps.max(1);
+    let mass0 = st.mass_initial_kg_per_m;
+    let nu_seen = st.nu_seen;
     let summary = Summary {
         solver: "isph".into(),
         version: env!("CARGO_PKG_VERSION").into(),
@@ -315,12 +408,12 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
         t_reached_s: sim.time,
         wall_time_s: wall_time,
         mean_dt_s: sim.time / steps as f64,
-        min_dt_s: if dt_min.is_finite() { dt_min } else { 0.0 },
-        max_dt_s: dt_max,
-        dt_limiters: limiters,
-        mean_poisson_iterations: it_sum as f64 / steps as f64,
-        max_poisson_iterations: it_max,
-        poisson_not_converged: not_conv,
+        min_dt_s: st.dt_min_s.unwrap_or(0.0),
+        max_dt_s: st.dt_max_s,
+        dt_limiters: st.limiters.clone(),
+        mean_poisson_iterations: st.poisson_iterations_sum as f64 / steps as f64,
+        max_poisson_iterations: st.poisson_iterations_max,
+        poisson_not_converged: st.poisson_not_converged,
         poisson_tolerance: sim.scene.numerics.pressure.tolerance,
         viscous_step: match &sim.viscous {
             None => "none",
@@ -336,11 +429,11 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
             };
             number * sim.kernel.h * sim.kernel.h / nu_seen.max(1e-300)
         }),
-        mean_viscous_iterations: vit_sum as f64 / steps as f64,
-        max_viscous_iterations: vit_max,
-        viscous_not_converged: vnot_conv,
-        final_density_error: last_derr,
-        max_density_error: max_derr,
+        mean_viscous_iterations: st.viscous_iterations_sum as f64 / steps as f64,
+        max_viscous_iterations: st.viscous_iterations_max,
+        viscous_not_converged: st.viscous_not_converged,
+        final_density_error: st.last_density_error,
+        max_density_error: st.max_density_error,
         mass_initial_kg_per_m: mass0,
         mass_final_kg_per_m: sim.particles.fluid_mass(),
         mass_drift: (sim.particles.fluid_mass() - mass0) / mass0,
@@ -349,15 +442,19 @@ pub fn run_with(scene: Scene, out: &Path, quiet: bool) -> Result<(Summary, Simul
             Some(SimError::Escaped { count, .. }) => *count,
             _ => 0,
         },
-        wall_corrections: wall_corr,
+        wall_corrections: st.wall_corrections,
         particle_steps_per_s: sim.steps as f64 * sim.particles.n_fluid as f64 / sim.times.total().max(1e-12),
         stage_seconds: sim.times,
         output_times_s: out_times,
+        last_good_checkpoint: last_good.as_ref().map(|p| p.display().to_string()),
     };
     let json = serde_json::to_vec_pretty(&summary).expect("summary serialises");
     output::write_atomic(&out.join("summary.json"), &json)?;
     if let Some(e) = error {
-        return Err(e.into());
+        return Err(RunError::Stopped {
+            source: e,
+            last_good: last_good.expect("written above"),
+        });
     }
     Ok((summary, sim))
 }

@@ -533,6 +533,10 @@ pub struct Output {
     /// Interval of the front and density-error histories [s]; default t_end / 200.
     #[serde(default)]
     pub history_interval_s: Option<f64>,
+    /// Interval of checkpoints in simulated time [s] (`checkpoints/t_<time>.json`, for
+    /// `isph run --resume`); default none.
+    #[serde(default)]
+    pub checkpoint_interval_s: Option<f64>,
     /// Write VTU fields at the output times; default true.
     #[serde(default = "yes")]
     pub vtu: bool,
@@ -631,7 +635,9 @@ impl Scene {
                 force_number,
                 dt_max_s,
             } => {
-                in_range("numerics.time_step.cfl", cfl, 1e-3, 1.0)?;
+                // measured on the Martin & Moyce dam break (data/scenes/stability/adaptive_largest.toml):
+                // cfl = 0.6 runs, 0.75 and 1 blow up within 0.08 s; 0.5 keeps a margin
+                in_range("numerics.time_step.cfl", cfl, 1e-3, MAX_CFL)?;
                 in_range("numerics.time_step.viscous_number", viscous_number, 1e-3, 0.5)?;
                 in_range("numerics.time_step.force_number", force_number, 1e-3, 1.0)?;
                 finite_pos("numerics.time_step.dt_max_s", dt_max_s)?;
@@ -772,8 +778,12 @@ impl Scene {
                         ("y_min_m", y_min_m),
                         ("y_max_m", y_max_m),
                     ] {
-                        if !v.is_finite() {
-                            return Err(invalid(&format!("{f}.{name}"), v, "a finite number"));
+                        if !(v.is_finite() && v.abs() <= MAX_COORDINATE_M) {
+                            return Err(invalid(
+                                &format!("{f}.{name}"),
+                                v,
+                                &format!("a finite coordinate within +-{MAX_COORDINATE_M:e} m"),
+                            ));
                         }
                     }
                     if x_max_m - x_min_m < n.dx_m {
@@ -835,13 +845,17 @@ impl Scene {
                 _ => {}
             }
         }
+        self.check_extent()?;
         if let Some(p) = &self.periodic {
-            if !(p.x_min_m.is_finite() && p.x_max_m.is_finite()) || p.x_max_m - p.x_min_m < 3.0 * 2.0 * self.h() {
+            let finite = [p.x_min_m, p.x_max_m]
+                .iter()
+                .all(|c| c.is_finite() && c.abs() <= MAX_COORDINATE_M);
+            if !finite || p.x_max_m - p.x_min_m < 3.0 * 2.0 * self.h() {
                 return Err(invalid(
                     "periodic.x_max_m",
                     p.x_max_m,
                     &format!(
-                        "finite and at least x_min_m + 3 kernel supports = {}",
+                        "finite, within +-1e4 m, and at least x_min_m + 3 kernel supports = {}",
                         p.x_min_m + 6.0 * self.h()
                     ),
                 ));
@@ -867,6 +881,11 @@ impl Scene {
         if let Some(h) = o.history_interval_s {
             if !(h.is_finite() && h > 0.0 && h <= n.t_end_s) {
                 return Err(invalid("output.history_interval_s", h, "a time in (0, t_end_s]"));
+            }
+        }
+        if let Some(c) = o.checkpoint_interval_s {
+            if !(c.is_finite() && c > 0.0 && c <= n.t_end_s) {
+                return Err(invalid("output.checkpoint_interval_s", c, "a time in (0, t_end_s]"));
             }
         }
         if let Some(v) = &self.vof {
@@ -895,6 +914,102 @@ impl Scene {
     }
 }
 
+/// Largest coordinate of any point of a scene [m]: a flume larger than 10 km is a typo, and
+/// coordinates near f64::MAX overflow every distance.
+pub const MAX_COORDINATE_M: f64 = 1e4;
+
+/// Largest CFL number of the adaptive step (see `validate`).
+pub const MAX_CFL: f64 = 0.5;
+
+/// Most particles a scene may make: about 1-2 kB each with neighbour lists and the Poisson
+/// matrix, so 2e7 fill the 24 GiB of the machines this project runs on.
+pub const MAX_PARTICLES: f64 = 2.0e7;
+
+impl Scene {
+    /// The fluid must lie within the walls' extent (plus the wall thickness: regions that reach
+    /// into a wall are trimmed, but fluid beyond every wall would fall forever), and the
+    /// spacing must not make more than `MAX_PARTICLES` particles.
+    /// About how many particles the scene makes (an upper bound: region bounding boxes, walls as
+    /// thick as the kernel support), with the fluid area [m^2] and the wall length [m].
+    pub fn estimated_particles(&self) -> (f64, f64, f64) {
+        let dx = self.numerics.dx_m;
+        let support = 2.0 * self.h();
+        let fluid_area: f64 = self
+            .fluid
+            .regions
+            .iter()
+            .map(crate::particles::region_bbox)
+            .map(|(lo, hi)| (hi.x - lo.x) * (hi.y - lo.y))
+            .sum();
+        let mut wall_length = 0.0;
+        let mut wall_area = 0.0;
+        for w in &self.walls {
+            let len: f64 = w
+                .points_m
+                .windows(2)
+                .map(|p| ((p[1][0] - p[0][0]).powi(2) + (p[1][1] - p[0][1]).powi(2)).sqrt())
+                .sum();
+            wall_length += len;
+            wall_area += len * w.thickness_m.unwrap_or(support + dx);
+        }
+        ((fluid_area + wall_area) / (dx * dx), fluid_area, wall_length)
+    }
+
+    fn check_extent(&self) -> Result<(), SceneError> {
+        let dx = self.numerics.dx_m;
+        let support = 2.0 * self.h();
+        let boxes: Vec<_> = self.fluid.regions.iter().map(crate::particles::region_bbox).collect();
+        let (estimate, fluid_area, wall_length) = self.estimated_particles();
+        // an infinite or NaN estimate is refused too
+        if !estimate.is_finite() || estimate > MAX_PARTICLES {
+            return Err(invalid(
+                "numerics.dx_m",
+                dx,
+                &format!(
+                    "a spacing that makes at most {MAX_PARTICLES:e} particles (this one makes about {estimate:.3e}: {fluid_area:.3e} m^2 of fluid and {wall_length:.3e} m of walls)"
+                ),
+            ));
+        }
+        if self.walls.is_empty() {
+            return Ok(());
+        }
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        let mut pad = support;
+        for w in &self.walls {
+            pad = pad.max(w.thickness_m.unwrap_or(0.0) / 2.0);
+            for p in &w.points_m {
+                for d in 0..2 {
+                    lo[d] = lo[d].min(p[d]);
+                    hi[d] = hi[d].max(p[d]);
+                }
+            }
+        }
+        for (k, (a, b)) in boxes.iter().enumerate() {
+            let f = format!("fluid.regions[{k}]");
+            let within_x = self.periodic.is_some() || (a.x >= lo[0] - pad && b.x <= hi[0] + pad);
+            if !within_x {
+                return Err(invalid(
+                    &f,
+                    format!("x from {} to {} m", a.x, b.x),
+                    &format!(
+                        "fluid within the walls: x in [{}, {}] m (the walls' extent plus their thickness)",
+                        lo[0] - pad,
+                        hi[0] + pad
+                    ),
+                ));
+            }
+            if a.y < lo[1] - pad {
+                return Err(invalid(
+                    &f,
+                    format!("y from {} m", a.y),
+                    &format!("fluid above the lowest wall: y >= {} m", lo[1] - pad),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 fn check_points(field: &str, pts: &[[f64; 2]], min: usize) -> Result<(), SceneError> {
     if pts.len() < min {
         return Err(invalid(
@@ -904,11 +1019,11 @@ fn check_points(field: &str, pts: &[[f64; 2]], min: usize) -> Result<(), SceneEr
         ));
     }
     for (k, p) in pts.iter().enumerate() {
-        if !(p[0].is_finite() && p[1].is_finite()) {
+        if !p.iter().all(|c| c.is_finite() && c.abs() <= MAX_COORDINATE_M) {
             return Err(invalid(
                 &format!("{field}[{k}]"),
                 format!("{p:?}"),
-                "finite coordinates",
+                &format!("finite coordinates within +-{MAX_COORDINATE_M:e} m"),
             ));
         }
     }

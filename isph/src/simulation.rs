@@ -30,14 +30,20 @@ use std::time::Instant;
 /// Why a run could not start or had to stop.
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
-    #[error("scene `{scene}` has no fluid particle: the regions lie entirely inside walls or are thinner than dx")]
+    #[error(
+        "scene `{scene}`: fluid.regions make no fluid particle: they lie entirely inside walls or are thinner than dx"
+    )]
     NoFluid { scene: String },
-    #[error("unstable at step {step}, t = {time_s:.6} s: particle {particle} has non-finite {quantity}")]
+    #[error(
+        "unstable at step {step}, t = {time_s:.6} s: particle {particle} has non-finite {quantity} after the {stage}"
+    )]
     NonFinite {
         step: u64,
         time_s: f64,
         particle: usize,
         quantity: &'static str,
+        /// The stage of the step where the first non-finite value appeared.
+        stage: &'static str,
     },
     #[error("time step collapsed at step {step}, t = {time_s:.6} s: dt = {dt_s:.3e} s (limited by {limiter}) is below 1e-6 of the largest step; the flow is blowing up")]
     StepCollapsed {
@@ -45,6 +51,16 @@ pub enum SimError {
         time_s: f64,
         dt_s: f64,
         limiter: &'static str,
+    },
+    #[error("time step too large at step {step}, t = {time_s:.6} s: the fixed dt = {dt_s:.3e} s gives a Courant number |v|max dt / h = {courant:.2} above {max}; use dt <= {limit_s:.3e} s or an adaptive step")]
+    StepTooLarge {
+        step: u64,
+        time_s: f64,
+        dt_s: f64,
+        courant: f64,
+        max: f64,
+        /// The largest fixed step that would have been allowed [s].
+        limit_s: f64,
     },
     #[error("particle {particle} escaped the walls at step {step}, t = {time_s:.6} s, position ({x:.4}, {y:.4}) m ({count} particles outside)")]
     Escaped {
@@ -59,7 +75,7 @@ pub enum SimError {
 }
 
 /// Seconds spent in each stage of the step.
-#[derive(Debug, Clone, Copy, Default, Serialize)]
+#[derive(Debug, Clone, Copy, Default, Serialize, serde::Deserialize)]
 pub struct StageTimes {
     pub neighbours_s: f64,
     pub viscosity_s: f64,
@@ -125,6 +141,38 @@ pub struct Simulation {
     pub nb_star: Neighbours,
     domain_lo: Vec2,
     domain_hi: Vec2,
+    /// A fault to inject, for testing that faults are caught (`isph run --inject-nan`).
+    pub fault: Option<Fault>,
+}
+
+/// A NaN written into the predicted velocity of one particle at one step, so that the tests can
+/// check the diagnostic and the last good state of a run that goes unstable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Fault {
+    /// The step (1-based) in which the NaN appears.
+    pub step: u64,
+    /// The fluid particle that gets it.
+    pub particle: usize,
+}
+
+/// The first fluid particle with a non-finite value in `v`, as the error of `stage`.
+fn first_non_finite_vec(
+    v: &[Vec2],
+    step: u64,
+    time_s: f64,
+    quantity: &'static str,
+    stage: &'static str,
+) -> Result<(), SimError> {
+    match v.iter().position(|q| !(q.x.is_finite() && q.y.is_finite())) {
+        None => Ok(()),
+        Some(particle) => Err(SimError::NonFinite {
+            step,
+            time_s,
+            particle,
+            quantity,
+            stage,
+        }),
+    }
 }
 
 impl Simulation {
@@ -192,12 +240,30 @@ impl Simulation {
             domain_hi: hi,
             particles,
             scene,
+            fault: None,
         };
         let nb = sim.build_neighbours(&sim.particles.pos);
         pressure::kernel_density(&mut sim.particles, &nb, sim.kernel.w(0.0), sim.rho_lattice);
         pressure::detect_free_surface(&mut sim.particles, &nb, &sim.scene.numerics.free_surface);
         sim.nb_star = nb;
         Ok(sim)
+    }
+
+    /// Wall particles held at P = 0 because they are above the free surface.
+    pub fn wall_dry(&self) -> &[bool] {
+        &self.wall_dry
+    }
+
+    /// Sets the counters and the wall state of a checkpoint (the particle arrays are set by
+    /// `checkpoint::Checkpoint::restore`).
+    pub(crate) fn restore_counters(&mut self, s: &crate::checkpoint::SimState) {
+        self.time = s.time_s;
+        self.steps = s.steps;
+        self.last_a_max = s.last_a_max;
+        self.last_nu_max = s.last_nu_max;
+        self.wall_dry.clone_from(&s.wall_dry);
+        self.times = s.stage_seconds;
+        self.nb_star = self.build_neighbours(&self.particles.pos);
     }
 
     fn build_neighbours(&self, pos: &[Vec2]) -> Neighbours {
@@ -213,19 +279,33 @@ impl Simulation {
 
     /// The step the controller allows now, clipped to land on `next_event`.
     pub fn next_dt(&self, next_event: f64) -> (f64, Limiter) {
-        let state = FlowState {
+        let (dt, lim) = timestep::choose(&self.scene.numerics.time_step, &self.flow_state());
+        timestep::clip_to_event(self.time, dt, lim, next_event)
+    }
+
+    fn flow_state(&self) -> FlowState {
+        FlowState {
             h: self.kernel.h,
             v_max: diagnostics::max_speed(&self.particles),
             a_max: self.last_a_max,
             // the explicit viscous limit, from the largest viscosity of the last step
             nu_max: self.viscous.as_ref().filter(|v| !v.implicit).map(|_| self.last_nu_max),
-        };
-        let (dt, lim) = timestep::choose(&self.scene.numerics.time_step, &state);
-        timestep::clip_to_event(self.time, dt, lim, next_event)
+        }
     }
 
-    /// Advances the state by one step ending no later than `next_event`.
+    /// Advances the state by one step ending no later than `next_event`. On an error the state
+    /// is left as it was before the step (the last good state).
     pub fn step(&mut self, next_event: f64) -> Result<StepReport, SimError> {
+        // the projection writes pressure, density and surface flags in place: keep them
+        let saved = (self.particles.clone(), self.wall_dry.clone());
+        let result = self.try_step(next_event);
+        if result.is_err() {
+            (self.particles, self.wall_dry) = saved;
+        }
+        result
+    }
+
+    fn try_step(&mut self, next_event: f64) -> Result<StepReport, SimError> {
         let (dt, limiter) = self.next_dt(next_event);
         let dt_ref = match self.scene.numerics.time_step {
             crate::scene::TimeStep::Fixed { dt_s } => dt_s,
@@ -240,6 +320,20 @@ impl Simulation {
                 dt_s: dt,
                 limiter: limiter.name(),
             });
+        }
+        if limiter == Limiter::Fixed {
+            let state = self.flow_state();
+            let courant = timestep::courant(dt, &state);
+            if courant > timestep::MAX_COURANT {
+                return Err(SimError::StepTooLarge {
+                    step: self.steps + 1,
+                    time_s: self.time,
+                    dt_s: dt,
+                    courant,
+                    max: timestep::MAX_COURANT,
+                    limit_s: timestep::MAX_COURANT * state.h / state.v_max,
+                });
+            }
         }
         let nf = self.particles.n_fluid;
         let g = self.gravity;
@@ -268,8 +362,17 @@ impl Simulation {
                 (v, None, 0.0)
             }
         };
+        let mut vstar = vstar;
+        if let Some(f) = self.fault.filter(|f| f.step == self.steps + 1 && f.particle < nf) {
+            vstar[f.particle].x = f64::NAN;
+        }
+        let stage = if self.viscous.is_some() {
+            "viscous predictor (Eqs. 12-14)"
+        } else {
+            "predictor (Eqs. 12-14)"
+        };
+        first_non_finite_vec(&vstar, self.steps + 1, self.time, "predicted velocity V*", stage)?;
         let elapsed = t.elapsed().as_secs_f64();
-        // a non-finite implicit solution is caught with its particle by `check_state`
         if self.viscous.is_some() {
             self.times.viscosity_s += elapsed;
         } else {
@@ -320,6 +423,15 @@ impl Simulation {
         let (proj, _) = pressure::solve_pressure(&mut self.particles, &nb, &inputs, &mut self.wall_dry);
         self.times.poisson_assembly_s += proj.assembly_s;
         self.times.poisson_solve_s += proj.solve_s;
+        if let Some(i) = self.particles.pressure.iter().position(|x| !x.is_finite()) {
+            return Err(SimError::NonFinite {
+                step: self.steps + 1,
+                time_s: self.time,
+                particle: i,
+                quantity: "pressure",
+                stage: "pressure Poisson solve (Eq. 15)",
+            });
+        }
 
         // 5. corrector, Eqs. (16)-(18)
         let t = Instant::now();
@@ -337,7 +449,7 @@ impl Simulation {
         // 6. walls and periodicity
         let corrections = self.enforce_boundaries(&mut rnew, &mut vnew);
         self.times.update_s += t.elapsed().as_secs_f64();
-        self.check_state(&rnew, &vnew)?;
+        self.check_state(&rnew, &vnew, "corrector (Eqs. 16-18)")?;
 
         let a_max = (0..nf)
             .map(|i| (vnew[i] - self.particles.vel[i]).norm() / dt)
@@ -365,7 +477,7 @@ impl Simulation {
             let grads = crate::viscosity::velocity_gradients(&self.particles, &nb1, &vv, nf);
             let mut v: Vec<Vec2> = (0..nf).map(|i| self.particles.vel[i] + grads[i] * ds[i]).collect();
             self.enforce_boundaries(&mut r, &mut v);
-            self.check_state(&r, &v)?;
+            self.check_state(&r, &v, "particle shifting")?;
             self.particles.pos[..nf].copy_from_slice(&r);
             self.particles.vel[..nf].copy_from_slice(&v);
             self.times.shifting_s += t.elapsed().as_secs_f64();
@@ -405,28 +517,10 @@ impl Simulation {
     }
 
     /// Rejects a state with a non-finite value or a particle outside the walls' extent.
-    fn check_state(&self, r: &[Vec2], v: &[Vec2]) -> Result<(), SimError> {
-        let p = &self.particles;
+    fn check_state(&self, r: &[Vec2], v: &[Vec2], stage: &'static str) -> Result<(), SimError> {
         let step = self.steps + 1;
-        for i in 0..p.n_fluid {
-            let quantity = if !(v[i].x.is_finite() && v[i].y.is_finite()) {
-                Some("velocity")
-            } else if !(r[i].x.is_finite() && r[i].y.is_finite()) {
-                Some("position")
-            } else if !p.pressure[i].is_finite() {
-                Some("pressure")
-            } else {
-                None
-            };
-            if let Some(quantity) = quantity {
-                return Err(SimError::NonFinite {
-                    step,
-                    time_s: self.time,
-                    particle: i,
-                    quantity,
-                });
-            }
-        }
+        first_non_finite_vec(v, step, self.time, "velocity", stage)?;
+        first_non_finite_vec(r, step, self.time, "position", stage)?;
         if !self.walls.shapes.is_empty() {
             let pad = 2.0 * self.kernel.support();
             let outside = |q: &Vec2| {

@@ -37,6 +37,17 @@ impl Limiter {
 /// The viscous number that bounds a fixed step with explicit viscosity (Morris et al. 1997).
 pub const DEFAULT_VISCOUS_NUMBER: f64 = 0.125;
 
+/// Largest Courant number |v|max dt / h that a fixed step may reach. Beyond 1 a particle crosses
+/// its whole smoothing length in one step, so the neighbour lists and the predictor of Eq. (12)
+/// no longer describe the step; a fixed step that gets there is refused (`SimError::StepTooLarge`)
+/// rather than left to blow up. The adaptive controller's CFL number is at most 1 (scene check).
+pub const MAX_COURANT: f64 = 1.0;
+
+/// The Courant number |v|max dt / h of a step.
+pub fn courant(dt: f64, s: &FlowState) -> f64 {
+    s.v_max * dt / s.h
+}
+
 /// The inputs of the adaptive limits.
 #[derive(Debug, Clone, Copy)]
 pub struct FlowState {

@@ -1,18 +1,17 @@
-//! The `isph` command end to end: bad input, determinism across thread counts, outputs that
-//! other tools read.
+//! The `isph` command end to end, as a user drives it: malformed scenes, a run killed mid-way and
+//! resumed, determinism across thread counts, an injected NaN (issue 7), and VTU output that
+//! meshio reads.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
 
 fn isph() -> Command {
     Command::new(env!("CARGO_BIN_EXE_isph"))
 }
 
-fn scenes() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("..")
-        .join("data")
-        .join("scenes")
+fn scene(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes").join(name)
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -22,71 +21,352 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// Runs `isph run` on a scene text and returns (success, stderr).
-fn run_text(name: &str, text: &str) -> (bool, String) {
-    let dir = scratch(name);
-    let f = dir.join("scene.toml");
-    std::fs::write(&f, text).unwrap();
-    let out = isph()
-        .args([
-            "run",
-            f.to_str().unwrap(),
-            "--out",
-            dir.join("out").to_str().unwrap(),
-            "--quiet",
-        ])
-        .output()
-        .unwrap();
-    (out.status.success(), String::from_utf8_lossy(&out.stderr).to_string())
+fn run(args: &[&str]) -> Output {
+    let out = isph().args(args).output().expect("isph starts");
+    // a panic exits with 101; every refusal must be an orderly error
+    assert_ne!(
+        out.status.code(),
+        Some(101),
+        "isph panicked: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn ok(args: &[&str]) {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "isph {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Every file under `dir`, relative, sorted.
+fn files(dir: &Path) -> Vec<PathBuf> {
+    fn walk(base: &Path, d: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(base, &p, out);
+            } else {
+                out.push(p.strip_prefix(base).unwrap().to_path_buf());
+            }
+        }
+    }
+    let mut v = Vec::new();
+    walk(dir, dir, &mut v);
+    v.sort();
+    v
+}
+
+/// Asserts that the named outputs of two runs are byte-identical.
+fn assert_same(a: &Path, b: &Path, names: &[&str]) {
+    for n in names {
+        let (x, y) = (std::fs::read(a.join(n)), std::fs::read(b.join(n)));
+        let (x, y) = (
+            x.unwrap_or_else(|e| panic!("{}: {e}", a.join(n).display())),
+            y.unwrap_or_else(|e| panic!("{}: {e}", b.join(n).display())),
+        );
+        assert!(x == y, "{n} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+fn assert_no_partial(dir: &Path) {
+    let partial: Vec<_> = files(dir)
+        .into_iter()
+        .filter(|p| p.to_string_lossy().ends_with(".partial"))
+        .collect();
+    assert!(partial.is_empty(), "half-written files left: {partial:?}");
+}
+
+const HISTORIES: [&str; 3] = ["front.csv", "steps.csv", "density_error.csv"];
+
+#[test]
+fn a_killed_run_resumed_from_its_checkpoint_ends_bit_identical() {
+    let dir = scratch("resume");
+    let s = scene("dambreak_water_mm.toml");
+    let s = s.to_str().unwrap();
+    let (full, killed) = (dir.join("full"), dir.join("killed"));
+    let common = [
+        "--t-end",
+        "0.3",
+        "--checkpoint-every",
+        "0.05",
+        "--quiet",
+        "--threads",
+        "1",
+    ];
+    let mut args = vec!["run", s, "--out", full.to_str().unwrap()];
+    args.extend(common);
+    ok(&args);
+
+    // the same run, killed (SIGKILL) once its first checkpoint is on disk
+    let mut args = vec!["run", s, "--out", killed.to_str().unwrap()];
+    args.extend(common);
+    let mut child = isph().args(&args).spawn().unwrap();
+    let first = killed.join("checkpoints").join("t_0.0500.json");
+    let start = Instant::now();
+    while !first.exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run ended before it could be killed"
+        );
+        assert!(start.elapsed() < Duration::from_secs(60), "no checkpoint after 60 s");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        !killed.join("summary.json").exists(),
+        "the kill came after the run finished"
+    );
+    // the checkpoint was renamed into place whole, so it reads
+    let newest = files(&killed.join("checkpoints"))
+        .into_iter()
+        .rfind(|p| p.extension().is_some_and(|e| e == "json"))
+        .expect("a checkpoint");
+    let ckpt = killed.join("checkpoints").join(newest);
+    ok(&["run", "--resume", ckpt.to_str().unwrap(), "--quiet", "--threads", "1"]);
+    assert_no_partial(&killed);
+    let mut names = HISTORIES.to_vec();
+    names.extend(["fields/t_0.3000.vtu", "surface/t_0.3000.csv", "fields/fields.pvd"]);
+    assert_same(&full, &killed, &names);
+    // bad --resume input is refused by name
+    let out = run(&["run", "--resume", dir.join("missing.json").to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.json"));
 }
 
 #[test]
-fn bad_scenes_fail_cleanly_naming_the_field() {
-    let good = std::fs::read_to_string(scenes().join("hydrostatic.toml")).unwrap();
-    let cases = [
+fn one_and_two_threads_give_identical_output() {
+    let dir = scratch("threads");
+    // the mud dam break exercises every stage: implicit Herschel-Bulkley viscosity, LES, shifting
+    let s = scene("dambreak_mud.toml");
+    for t in ["1", "2"] {
+        let out = dir.join(t);
+        ok(&[
+            "run",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--dx",
+            "0.009",
+            "--t-end",
+            "0.1",
+            "--threads",
+            t,
+            "--quiet",
+        ]);
+    }
+    let listed = files(&dir.join("1"));
+    assert_eq!(listed, files(&dir.join("2")));
+    let names: Vec<String> = listed
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .filter(|n| n != "summary.json") // wall times and the thread count differ
+        .collect();
+    assert!(names.len() >= 5, "{names:?}");
+    assert_same(
+        &dir.join("1"),
+        &dir.join("2"),
+        &names.iter().map(String::as_str).collect::<Vec<_>>(),
+    );
+}
+
+#[test]
+fn an_injected_nan_stops_the_run_with_its_diagnostic_and_the_last_good_state() {
+    let dir = scratch("nan");
+    let s = scene("dambreak_mud.toml");
+    let s = s.to_str().unwrap();
+    let (clean, faulty) = (dir.join("clean"), dir.join("faulty"));
+    let common = ["--dx", "0.009", "--t-end", "0.05", "--quiet", "--threads", "1"];
+    let mut args = vec!["run", s, "--out", clean.to_str().unwrap()];
+    args.extend(common);
+    ok(&args);
+    let mut args = vec!["run", s, "--out", faulty.to_str().unwrap(), "--inject-nan", "10:5"];
+    args.extend(common);
+    let out = run(&args);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    for needle in [
+        "step 10",
+        "t = 0.009000 s",
+        "particle 5",
+        "predicted velocity",
+        "viscous predictor",
+        "last_good.json",
+    ] {
+        assert!(err.contains(needle), "`{needle}` missing from: {err}");
+    }
+    let summary = std::fs::read_to_string(faulty.join("summary.json")).unwrap();
+    assert!(
+        summary.contains("\"status\": \"failed: unstable at step 10"),
+        "{summary}"
+    );
+    assert!(faulty.join("fields/last_good.vtu").exists());
+    assert_no_partial(&faulty);
+    // the last good state is step 9: resumed without the fault, the run ends as the clean one
+    let ckpt = faulty.join("checkpoints/last_good.json");
+    let c = isph::checkpoint::Checkpoint::read(&ckpt).unwrap();
+    assert_eq!(c.sim.steps, 9);
+    ok(&["run", "--resume", ckpt.to_str().unwrap(), "--quiet", "--threads", "1"]);
+    assert_same(&clean, &faulty, &HISTORIES);
+}
+
+/// A valid scene to break in one place at a time.
+const BASE: &str = r#"
+name = "box"
+[numerics]
+dx_m = 0.01
+t_end_s = 0.1
+time_step = { mode = "fixed", dt_s = 0.001 }
+[fluid]
+density_kg_m3 = 1000.0
+rheology = { model = "newtonian", viscosity_pa_s = 0.001 }
+regions = [{ shape = "rectangle", x_min_m = 0.0, x_max_m = 0.1, y_min_m = 0.0, y_max_m = 0.1 }]
+[[walls]]
+points_m = [[0.0, 0.2], [0.0, 0.0], [0.3, 0.0], [0.3, 0.2]]
+solid_side = "right"
+[output]
+times_s = [0.05]
+"#;
+
+#[test]
+fn malformed_scenes_are_refused_naming_the_field_the_value_and_what_is_allowed() {
+    let dir = scratch("malformed");
+    let f = dir.join("base.toml");
+    std::fs::write(&f, BASE).unwrap();
+    ok(&["check", f.to_str().unwrap()]);
+    // (class, replaced text, replacement, words the message must hold)
+    let cases: &[(&str, &str, &str, &[&str])] = &[
+        ("not TOML", "[output]", "[output", &["bad.toml", "TOML", "line 14"]),
+        ("wrong type", "dx_m = 0.01", "dx_m = \"fine\"", &["dx_m", "fine", "f64"]),
         (
-            "unknown",
-            good.replace("[fluid]", "[fluid]\ncolour = \"blue\""),
-            "unknown field `colour`",
+            "unknown field",
+            "t_end_s = 0.1",
+            "t_end_s = 0.1\ndt_m = 1",
+            &["unknown field `dt_m`", "expected one of"],
+        ),
+        ("missing field", "t_end_s = 0.1\n", "", &["missing field `t_end_s`"]),
+        ("unknown model", "\"newtonian\"", "\"honey\"", &["honey", "newtonian"]),
+        (
+            "out of range",
+            "dx_m = 0.01",
+            "dx_m = -0.01",
+            &["numerics.dx_m", "-0.01", "> 0"],
         ),
         (
-            "missing",
-            good.replace("t_end_s = 1.0\n", ""),
-            "missing field `t_end_s`",
-        ),
-        ("range", good.replace("dx_m = 0.02", "dx_m = -0.02"), "numerics.dx_m"),
-        ("type", good.replace("dx_m = 0.02", "dx_m = \"fine\""), "dx_m"),
-        (
-            "late_output",
-            good.replace("times_s = [0.5, 1.0]", "times_s = [0.5, 2.0]"),
-            "output.times_s[1]",
+            "not finite",
+            "density_kg_m3 = 1000.0",
+            "density_kg_m3 = nan",
+            &["fluid.density_kg_m3", "NaN", "finite"],
         ),
         (
-            "no_fluid",
-            good.replace(
-                "x_max_m = 0.5, y_min_m = 0.0, y_max_m = 0.5",
-                "x_max_m = 0.01, y_min_m = 0.0, y_max_m = 0.5",
-            ),
-            "x_max_m",
+            "unphysical value",
+            "viscosity_pa_s = 0.001",
+            "viscosity_pa_s = -1.0",
+            &["fluid.rheology.viscosity_pa_s", "-1", "> 0"],
         ),
         (
-            "fluid_in_wall",
-            good.replace("x_min_m = 0.0, x_max_m = 0.5", "x_min_m = -0.2, x_max_m = -0.1"),
-            "no fluid particle",
+            "geometry leaves no fluid",
+            "x_min_m = 0.0, x_max_m = 0.1, y_min_m = 0.0, y_max_m = 0.1",
+            "x_min_m = 0.305, x_max_m = 0.32, y_min_m = 0.0, y_max_m = 0.1",
+            &["no fluid particle", "inside walls"],
+        ),
+        (
+            "fluid outside the walls",
+            "x_min_m = 0.0, x_max_m = 0.1, y_min_m = 0.0, y_max_m = 0.1",
+            "x_min_m = 0.0, x_max_m = 0.6, y_min_m = 0.0, y_max_m = 0.1",
+            &["fluid.regions[0]", "0.6", "within the walls"],
+        ),
+        (
+            "fluid below the walls",
+            "y_min_m = 0.0, y_max_m = 0.1",
+            "y_min_m = -0.5, y_max_m = 0.1",
+            &["fluid.regions[0]", "-0.5", "above the lowest wall"],
+        ),
+        (
+            "dx larger than a feature",
+            "y_max_m = 0.1 }",
+            "y_max_m = 0.005 }",
+            &["fluid.regions[0].y_max_m", "0.005", "dx_m"],
+        ),
+        (
+            "dx too small for memory",
+            "dx_m = 0.01",
+            "dx_m = 1e-6",
+            &["numerics.dx_m", "0.000001", "2e7 particles"],
+        ),
+        (
+            "output time beyond t_end",
+            "times_s = [0.05]",
+            "times_s = [0.5]",
+            &["output.times_s[0]", "0.5", "t_end_s = 0.1"],
+        ),
+        (
+            "output times out of order",
+            "times_s = [0.05]",
+            "times_s = [0.05, 0.02]",
+            &["output.times_s[1]", "increasing"],
+        ),
+        (
+            "step longer than the run",
+            "dt_s = 0.001",
+            "dt_s = 1.0",
+            &["numerics.time_step.dt_s", "t_end_s"],
+        ),
+        (
+            "cfl above the stable limit",
+            "time_step = { mode = \"fixed\", dt_s = 0.001 }",
+            "time_step = { mode = \"adaptive\", cfl = 0.9, dt_max_s = 0.001 }",
+            &["numerics.time_step.cfl", "0.9", "0.5"],
+        ),
+        (
+            "degenerate wall",
+            "[0.3, 0.0], [0.3, 0.2]]",
+            "[0.3, 0.0], [0.3, 0.0]]",
+            &["walls[0].points_m", "distinct"],
+        ),
+        (
+            "checkpoint interval",
+            "times_s = [0.05]",
+            "times_s = [0.05]\ncheckpoint_interval_s = 0.0",
+            &["output.checkpoint_interval_s", "(0, t_end_s]"],
         ),
     ];
-    for (name, text, expect) in cases {
-        let (ok, err) = run_text(name, &text);
-        assert!(!ok, "{name}: must fail");
-        assert!(err.contains(expect), "{name}: stderr does not name `{expect}`:\n{err}");
-        assert!(!err.contains("panicked"), "{name}: panicked:\n{err}");
+    for (class, from, to, words) in cases {
+        assert!(BASE.contains(from), "{class}: `{from}` not in the base scene");
+        let bad = dir.join("bad.toml");
+        std::fs::write(&bad, BASE.replacen(from, to, 1)).unwrap();
+        let out = run(&["check", bad.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{class}: {err}");
+        for w in *words {
+            assert!(err.contains(w), "{class}: `{w}` missing from: {err}");
+        }
+        // `run` refuses it the same way, before writing anything
+        let o = dir.join("out");
+        let out = run(&["run", bad.to_str().unwrap(), "--out", o.to_str().unwrap(), "--quiet"]);
+        assert_eq!(out.status.code(), Some(1), "{class}");
+        assert!(
+            !o.join("summary.json").exists(),
+            "{class}: a refused scene wrote a summary"
+        );
     }
+    let out = run(&["check", dir.join("absent.toml").to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("absent.toml"));
+    let out = run(&["run", f.to_str().unwrap(), "--threads", "0"]);
+    assert_eq!(out.status.code(), Some(1));
+    let out = run(&["run", f.to_str().unwrap(), "--inject-nan", "x"]);
+    assert!(!out.status.success());
 }
 
 /// A short, coarse dam break (1,250 fluid particles: several work chunks per thread).
 fn run_ko(threads: usize, tag: &str) -> PathBuf {
     let out = scratch(&format!("{tag}{threads}"));
-    let scene = scenes().join("dambreak_water_ko.toml");
+    let scene = scene("dambreak_water_ko.toml");
     let st = isph()
         .args([
             "run",
@@ -105,29 +385,6 @@ fn run_ko(threads: usize, tag: &str) -> PathBuf {
         .unwrap();
     assert!(st.success());
     out
-}
-
-#[test]
-fn results_are_bit_identical_on_one_and_two_threads() {
-    let (a, b) = (run_ko(1, "det"), run_ko(2, "det"));
-    for f in [
-        "front.csv",
-        "density_error.csv",
-        "surface/t_0.1738.csv",
-        "fields/t_0.1738.vtu",
-        "fields/fields.pvd",
-    ] {
-        let (x, y) = (std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap());
-        assert!(!x.is_empty());
-        assert!(x == y, "{f} differs between 1 and 2 threads");
-    }
-    // whole files only: no temporary left behind
-    for d in [a.join("fields"), a.join("surface"), a.clone()] {
-        for e in std::fs::read_dir(d).unwrap() {
-            let n = e.unwrap().file_name().to_string_lossy().to_string();
-            assert!(!n.contains("partial"), "{n}");
-        }
-    }
 }
 
 #[test]
