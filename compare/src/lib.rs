@@ -5,7 +5,7 @@
 //! Module map: `ci_gate` (the CI thresholds and their check), `data` (CSV with `#` provenance lines), `errors` (the report's error table), `fields` (particles from VTU), `front` (front histories and their
 //! errors), `cases` (the validation cases: scene, scales, references), `plot` (figures),
 //! `profile` (free-surface elevation and RMS differences), `vof` (live or committed VOF
-//! reference), `gate` (paper case 4b), `reproduce` (the README's main job).
+//! reference), `gate` (paper case 4b), `reproduce` (the README's main job), `stability` (the stability suite).
 
 pub mod cases;
 pub mod ci_gate;
@@ -18,6 +18,7 @@ pub mod mud;
 pub mod plot;
 pub mod profile;
 pub mod reproduce;
+pub mod stability;
 pub mod vof;
 
 /// Errors of the comparison harness.

@@ -46,6 +46,20 @@ enum Command {
         #[arg(long, default_value_t = 2)]
         np: usize,
     },
+    /// Runs the stability suite (data/scenes/stability/) and writes <out>/stability.md and .csv;
+    /// exits non-zero if any criterion fails.
+    Stability {
+        #[arg(long, default_value = "runs/stability")]
+        out: PathBuf,
+        /// The data directory [default: the repository's data/].
+        #[arg(long)]
+        data: Option<PathBuf>,
+        /// Spacing x 1.5 and the LES case to 0.8 s (a check of the suite).
+        #[arg(long)]
+        quick: bool,
+        #[arg(long)]
+        quiet: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -92,6 +106,39 @@ fn main() -> ExitCode {
                 Ok(r) => {
                     println!("report: {}", r.report.display());
                     ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Stability {
+            out,
+            data,
+            quick,
+            quiet,
+        } => {
+            let opts = compare::stability::Options {
+                out,
+                data: compare::cases::data_dir(data.as_deref()),
+                quick,
+                quiet,
+            };
+            match compare::stability::run(&opts) {
+                Ok(r) => {
+                    print!("{}", std::fs::read_to_string(&r.table).unwrap_or_default());
+                    let failed = r.rows.iter().filter(|x| !x.pass).count();
+                    println!(
+                        "stability suite: {} of {} criteria met",
+                        r.rows.len() - failed,
+                        r.rows.len()
+                    );
+                    if failed == 0 {
+                        ExitCode::SUCCESS
+                    } else {
+                        ExitCode::FAILURE
+                    }
                 }
                 Err(e) => {
                     eprintln!("error: {e}");
