@@ -40,6 +40,9 @@ fn every_vof_scene_gives_a_case_checkmesh_accepts() {
     let mut cases = Vec::new();
     for entry in std::fs::read_dir(data().join("scenes")).unwrap() {
         let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue; // scenes/stability/ holds no VOF scene
+        }
         let s = Scene::from_file(&path).unwrap();
         let dir = scratch(&format!("ofcase-{}", s.name));
         let Some(vof) = &s.vof else {

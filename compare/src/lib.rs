@@ -2,13 +2,14 @@
 //! `front.csv`, `surface/`, `fields/`), digitised experiments with provenance headers, compares
 //! them and draws the figures.
 //!
-//! Module map: `ci_gate` (the CI thresholds and their check), `data` (CSV with `#` provenance lines), `errors` (the report's error table), `fields` (particles from VTU), `front` (front histories and their
+//! Module map: `ci_gate` (the CI thresholds and their check), `converge` (convergence studies, order, GCI), `data` (CSV with `#` provenance lines), `errors` (the report's error table), `fields` (particles from VTU), `front` (front histories and their
 //! errors), `cases` (the validation cases: scene, scales, references), `plot` (figures),
 //! `profile` (free-surface elevation and RMS differences), `vof` (live or committed VOF
 //! reference), `gate` (paper case 4b), `reproduce` (the README's main job), `stability` (the stability suite).
 
 pub mod cases;
 pub mod ci_gate;
+pub mod converge;
 pub mod data;
 pub mod errors;
 pub mod fields;

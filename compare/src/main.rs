@@ -46,6 +46,36 @@ enum Command {
         #[arg(long, default_value_t = 2)]
         np: usize,
     },
+    /// Convergence study of a scene: ISPH at each --dx, interFoam at each --cell (committed
+    /// results where data/reference has them at that cell), errors against the finest VOF and
+    /// the finest level of each solver, observed order, GCI; writes <out>/converge.md, CSV
+    /// tables and figures.
+    Converge {
+        scene: PathBuf,
+        /// Particle spacings [m], e.g. 0.009,0.006,0.0045,0.003.
+        #[arg(long, value_delimiter = ',', required = true)]
+        dx: Vec<f64>,
+        /// VOF cell sizes [m], e.g. 0.005,0.0025,0.00125 (none: no VOF levels).
+        #[arg(long, value_delimiter = ',')]
+        cell: Vec<f64>,
+        /// End time [s], overriding the scene's (later output times are dropped).
+        #[arg(long = "t-end")]
+        t_end: Option<f64>,
+        /// Output directory [default: runs/converge/<scene name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        data: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = compare::vof::VofMode::Auto)]
+        vof: compare::vof::VofMode,
+        #[arg(long, default_value_t = 2)]
+        np: usize,
+        /// interFoam's largest step for cells finer than the scene's [s].
+        #[arg(long = "fine-max-dt", default_value_t = 1e-4)]
+        fine_max_dt: f64,
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Runs the stability suite (data/scenes/stability/) and writes <out>/stability.md and .csv;
     /// exits non-zero if any criterion fails.
     Stability {
@@ -105,6 +135,60 @@ fn main() -> ExitCode {
             match compare::reproduce::reproduce(&opts) {
                 Ok(r) => {
                     println!("report: {}", r.report.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Converge {
+            scene,
+            dx,
+            cell,
+            t_end,
+            out,
+            data,
+            vof,
+            np,
+            fine_max_dt,
+            quiet,
+        } => {
+            let run = || -> Result<compare::converge::Study, String> {
+                let scene = isph::Scene::from_file(&scene).map_err(|e| e.to_string())?;
+                for (name, list) in [("--dx", &dx), ("--cell", &cell)] {
+                    if let Some(v) = list.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+                        return Err(format!("{name}: {v} is not a length > 0 [m]"));
+                    }
+                }
+                let scene = isph::run::apply_overrides(
+                    scene,
+                    &isph::run::RunOptions {
+                        dx_m: None,
+                        t_end_s: t_end,
+                        quiet: true,
+                    },
+                )
+                .map_err(|e| e.to_string())?;
+                let out = out.unwrap_or_else(|| PathBuf::from("runs/converge").join(&scene.name));
+                let opts = compare::converge::Options {
+                    scene,
+                    dx_m: dx,
+                    cells_m: cell,
+                    out,
+                    data: compare::cases::data_dir(data.as_deref()),
+                    vof,
+                    np: np.max(1),
+                    fine_vof_max_dt_s: fine_max_dt,
+                    quiet,
+                };
+                compare::converge::run(&opts).map_err(|e| e.to_string())
+            };
+            match run() {
+                Ok(s) => {
+                    print!("{}", std::fs::read_to_string(&s.report).unwrap_or_default());
+                    println!("report: {}", s.report.display());
                     ExitCode::SUCCESS
                 }
                 Err(e) => {

@@ -1,6 +1,7 @@
 //! Figures with plotters, as PNG and SVG, text in the embedded DejaVu Sans (no system fonts).
 
 use crate::CompareError;
+use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 use std::sync::Once;
@@ -54,6 +55,17 @@ pub const PALETTE: [RGBColor; 6] = [
     RGBColor(86, 180, 233),
 ];
 
+/// Grey and black for reference lines (slopes) that must not look like data.
+pub const GREY: RGBColor = RGBColor(150, 150, 150);
+pub const BLACK_LINE: RGBColor = RGBColor(40, 40, 40);
+
+/// Axis scales of a chart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Axes {
+    Linear,
+    LogLog,
+}
+
 /// An x-y chart written to `<stem>.png` and `<stem>.svg`, each whole or not at all.
 pub fn xy_chart(
     stem: &Path,
@@ -62,11 +74,40 @@ pub fn xy_chart(
     y_label: &str,
     series: &[Series],
 ) -> Result<Vec<PathBuf>, CompareError> {
+    chart(stem, title, x_label, y_label, series, Axes::Linear)
+}
+
+/// As `xy_chart` with logarithmic x and y axes (points with x or y <= 0 are left out).
+pub fn loglog_chart(
+    stem: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<Vec<PathBuf>, CompareError> {
+    let positive: Vec<Series> = series
+        .iter()
+        .map(|s| Series {
+            points: s.points.iter().copied().filter(|p| p.0 > 0.0 && p.1 > 0.0).collect(),
+            ..s.clone()
+        })
+        .collect();
+    chart(stem, title, x_label, y_label, &positive, Axes::LogLog)
+}
+
+fn chart(
+    stem: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    axes: Axes,
+) -> Result<Vec<PathBuf>, CompareError> {
     register_font();
     let mut lo = (f64::INFINITY, f64::INFINITY);
     let mut hi = (f64::NEG_INFINITY, f64::NEG_INFINITY);
     for s in series {
-        for &(x, y) in &s.points {
+        for &(x, y) in s.points.iter().filter(|p| p.1.is_finite()) {
             let bar = if let Style::MarkersWithBars(b) = s.style {
                 b
             } else {
@@ -76,14 +117,36 @@ pub fn xy_chart(
             hi = (hi.0.max(x), hi.1.max(y + bar));
         }
     }
-    if !lo.0.is_finite() {
-        lo = (0.0, 0.0);
-        hi = (1.0, 1.0);
-    }
-    let pad = |a: f64, b: f64| if b > a { 0.05 * (b - a) } else { 0.5 };
-    let (px, py) = (pad(lo.0, hi.0), pad(lo.1, hi.1));
-    let xr = (lo.0 - px)..(hi.0 + px);
-    let yr = (lo.1 - py)..(hi.1 + py);
+    let (xr, yr) = match axes {
+        Axes::Linear => {
+            if !lo.0.is_finite() {
+                lo = (0.0, 0.0);
+                hi = (1.0, 1.0);
+            }
+            let pad = |a: f64, b: f64| if b > a { 0.05 * (b - a) } else { 0.5 };
+            let (px, py) = (pad(lo.0, hi.0), pad(lo.1, hi.1));
+            ((lo.0 - px)..(hi.0 + px), (lo.1 - py)..(hi.1 + py))
+        }
+        Axes::LogLog => {
+            if !lo.0.is_finite() {
+                lo = (1.0, 1.0);
+                hi = (10.0, 10.0);
+            }
+            // a factor 1.3 of room on each side, and at least a decade in view
+            let widen = |a: f64, b: f64| {
+                let (a, b) = (a / 1.3, b * 1.3);
+                if b / a < 10.0 {
+                    let m = (a * b).sqrt();
+                    (m / 10f64.sqrt(), m * 10f64.sqrt())
+                } else {
+                    (a, b)
+                }
+            };
+            let (x0, x1) = widen(lo.0, hi.0);
+            let (y0, y1) = widen(lo.1.max(1e-300), hi.1);
+            (x0..x1, y0..y1)
+        }
+    };
     let mut written = Vec::new();
     create_parent(stem)?;
     for ext in ["png", "svg"] {
@@ -96,10 +159,10 @@ pub fn xy_chart(
         {
             let result = if ext == "png" {
                 let root = BitMapBackend::new(&tmp, (900, 600)).into_drawing_area();
-                draw(root, title, x_label, y_label, series, xr.clone(), yr.clone())
+                draw(root, title, x_label, y_label, series, xr.clone(), yr.clone(), axes)
             } else {
                 let root = SVGBackend::new(&tmp, (900, 600)).into_drawing_area();
-                draw(root, title, x_label, y_label, series, xr.clone(), yr.clone())
+                draw(root, title, x_label, y_label, series, xr.clone(), yr.clone(), axes)
             };
             result.map_err(err)?;
         }
@@ -109,6 +172,7 @@ pub fn xy_chart(
     Ok(written)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
@@ -117,19 +181,47 @@ fn draw<DB: DrawingBackend>(
     series: &[Series],
     xr: std::ops::Range<f64>,
     yr: std::ops::Range<f64>,
+    axes: Axes,
 ) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     root.fill(&WHITE).map_err(e)?;
-    let mut chart = ChartBuilder::on(&root)
+    let mut builder = ChartBuilder::on(&root);
+    builder
         .caption(title, ("sans-serif", 26))
         .margin(18)
         .x_label_area_size(50)
-        .y_label_area_size(64)
-        .build_cartesian_2d(xr, yr)
-        .map_err(e)?;
+        .y_label_area_size(64);
+    match axes {
+        Axes::Linear => {
+            let mut chart = builder.build_cartesian_2d(xr, yr).map_err(e)?;
+            body(&mut chart, x_label, y_label, series)?;
+        }
+        Axes::LogLog => {
+            let mut chart = builder.build_cartesian_2d(xr.log_scale(), yr.log_scale()).map_err(e)?;
+            body(&mut chart, x_label, y_label, series)?;
+        }
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Mesh, series and legend of a chart of any axis scale.
+fn body<'a, DB, X, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    DB::ErrorType: 'static,
+    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     chart
         .configure_mesh()
         .x_desc(x_label)
@@ -186,7 +278,6 @@ where
         .label_font(("sans-serif", 17))
         .draw()
         .map_err(e)?;
-    root.present().map_err(e)?;
     Ok(())
 }
 

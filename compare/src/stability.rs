@@ -312,7 +312,6 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
 
     // 5. the largest adaptive step, then a fixed step twice it
     let mut largest = None;
-    let mut default_front = None;
     run_case(
         opts,
         "adaptive_largest",
@@ -334,8 +333,7 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
             let dout = opts.out.join("runs").join("adaptive_default");
             run_with(scene, &dout, true)?;
             let (_, xd) = last_front(&dout)?;
-            default_front = Some(xd);
-            // a step 2.5x longer moves the front by 0.1 % here; 3 % of the travel is far above that
+                // a step 2.5x longer moves the front by 0.1 % here; 3 % of the travel is far above that
             let err = (x1 - xd) / (xd - x0);
             r.add(
                 "front as with the default controller (within 3 % of travel)",
@@ -350,7 +348,6 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
             Ok(())
         },
     )?;
-    let _ = default_front;
     if let Some(dt) = largest {
         let name = "adaptive_twice";
         let mut scene = load(opts, "adaptive_largest.toml", None)?;

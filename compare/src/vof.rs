@@ -55,13 +55,40 @@ pub fn vof_result(scene: &Scene, data: &Path, out: &Path, mode: VofMode, np: usi
     };
     let result = read_result(dir, if live { "live" } else { "committed" })?;
     if !live {
-        check_committed(scene, &result)?;
+        check_committed(scene, &result, vof.cell_m)?;
     }
     Ok(result)
 }
 
+/// The committed VOF result of `scene` made at `cell_m`: `data/reference/<scene>/` or one of
+/// its subdirectories (such as `coarse_5mm/`) whose summary.json has that cell size. Checked
+/// against the scene like any committed reference; None if there is none at that cell.
+pub fn committed_at(scene: &Scene, data: &Path, cell_m: f64) -> Result<Option<VofResult>, CompareError> {
+    let base = data.join("reference").join(&scene.name);
+    let mut dirs = vec![base.clone()];
+    if let Ok(entries) = std::fs::read_dir(&base) {
+        let mut subs: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_dir())
+            .collect();
+        subs.sort();
+        dirs.extend(subs);
+    }
+    for dir in dirs {
+        if !dir.join("summary.json").is_file() {
+            continue;
+        }
+        let r = read_result(dir, "committed")?;
+        if (r.cell_m - cell_m).abs() <= 1e-9 * cell_m {
+            check_committed(scene, &r, cell_m)?;
+            return Ok(Some(r));
+        }
+    }
+    Ok(None)
+}
+
 /// The VOF result in `dir`, from its `summary.json`.
-fn read_result(dir: PathBuf, source: &'static str) -> Result<VofResult, CompareError> {
+pub fn read_result(dir: PathBuf, source: &'static str) -> Result<VofResult, CompareError> {
     let path = dir.join("summary.json");
     let err = |message: String| CompareError::Read {
         path: path.display().to_string(),
@@ -79,9 +106,9 @@ fn read_result(dir: PathBuf, source: &'static str) -> Result<VofResult, CompareE
 }
 
 /// A committed reference must have been made for this scene: the same gravity, fluid, regions
-/// and walls (its `scene.toml`) and the scene's VOF cell size (its `summary.json`). The ISPH
+/// and walls (its `scene.toml`) and the cell size `cell_m` (its `summary.json`). The ISPH
 /// numerics and the end time may differ (a quick report runs coarser and shorter).
-fn check_committed(scene: &Scene, reference: &VofResult) -> Result<(), CompareError> {
+fn check_committed(scene: &Scene, reference: &VofResult, cell_m: f64) -> Result<(), CompareError> {
     let dir = &reference.dir;
     let regenerate = format!(
         "regenerate it with: cargo run --release -p openfoam_cases -- run data/scenes/{}.toml --out {} --np 2",
@@ -103,10 +130,7 @@ fn check_committed(scene: &Scene, reference: &VofResult) -> Result<(), CompareEr
         ))
         .expect("plain data")
     };
-    let same_cell = scene
-        .vof
-        .as_ref()
-        .is_some_and(|v| (reference.cell_m - v.cell_m).abs() <= 1e-9 * v.cell_m);
+    let same_cell = (reference.cell_m - cell_m).abs() <= 1e-9 * cell_m;
     if key(&made_for) != key(scene) || !same_cell {
         return Err(CompareError::Vof(format!(
             "the committed reference in {} was made for another version of scene {} (gravity, fluid, \
@@ -134,24 +158,26 @@ mod tests {
         let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
         let dir = read_result(data.join("reference").join("gate_regular"), "committed").unwrap();
         let scene = shipped("gate_regular");
-        check_committed(&scene, &dir).unwrap();
+        check_committed(&scene, &dir, 0.0025).unwrap();
         // coarser ISPH numerics and a shorter run are fine
         let mut quick = scene.clone();
         quick.numerics.dx_m *= 1.5;
         quick.numerics.t_end_s = 0.1;
-        check_committed(&quick, &dir).unwrap();
+        check_committed(&quick, &dir, 0.0025).unwrap();
         // another rheology, another gate, another VOF cell: stale
         let mut other = scene.clone();
         if let isph::scene::Rheology::HerschelBulkley { yield_stress_pa, .. } = &mut other.fluid.rheology {
             *yield_stress_pa = 30.0;
         }
-        let e = check_committed(&other, &dir).unwrap_err().to_string();
+        let e = check_committed(&other, &dir, 0.0025).unwrap_err().to_string();
         assert!(e.contains("another version") && e.contains("regenerate"), "{e}");
         let mut moved = scene.clone();
         moved.walls[1].points_m[0][1] = 0.04;
-        assert!(check_committed(&moved, &dir).is_err());
-        let mut cell = scene;
-        cell.vof.as_mut().unwrap().cell_m = 0.005;
-        assert!(check_committed(&cell, &dir).is_err());
+        assert!(check_committed(&moved, &dir, 0.0025).is_err());
+        assert!(check_committed(&scene, &dir, 0.005).is_err());
+        // the levels of a convergence study: found by their cell size
+        let coarse = committed_at(&scene, &data, 0.005).unwrap().unwrap();
+        assert!(coarse.dir.ends_with("coarse_5mm"), "{}", coarse.dir.display());
+        assert!(committed_at(&scene, &data, 0.001).unwrap().is_none());
     }
 }
