@@ -333,7 +333,7 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
             let dout = opts.out.join("runs").join("adaptive_default");
             run_with(scene, &dout, true)?;
             let (_, xd) = last_front(&dout)?;
-                // a step 2.5x longer moves the front by 0.1 % here; 3 % of the travel is far above that
+            // a step 2.5x longer moves the front by 0.1 % here; 3 % of the travel is far above that
             let err = (x1 - xd) / (xd - x0);
             r.add(
                 "front as with the default controller (within 3 % of travel)",

@@ -921,9 +921,10 @@ pub const MAX_COORDINATE_M: f64 = 1e4;
 /// Largest CFL number of the adaptive step (see `validate`).
 pub const MAX_CFL: f64 = 0.5;
 
-/// Most particles a scene may make: about 1-2 kB each with neighbour lists and the Poisson
-/// matrix, so 2e7 fill the 24 GiB of the machines this project runs on.
-pub const MAX_PARTICLES: f64 = 2.0e7;
+/// Most particles a scene may make: `isph bench` measured 3.2 kB each (neighbour lists, the
+/// Poisson matrix and its ILU(0); 3.28 GB peak at 1.03M particles), so 6e6 take about 19 GB of
+/// the 24 GiB of the machines this project runs on.
+pub const MAX_PARTICLES: f64 = 6.0e6;
 
 impl Scene {
     /// The fluid must lie within the walls' extent (plus the wall thickness: regions that reach

@@ -296,7 +296,7 @@ fn malformed_scenes_are_refused_naming_the_field_the_value_and_what_is_allowed()
             "dx too small for memory",
             "dx_m = 0.01",
             "dx_m = 1e-6",
-            &["numerics.dx_m", "0.000001", "2e7 particles"],
+            &["numerics.dx_m", "0.000001", "6e6 particles"],
         ),
         (
             "output time beyond t_end",
