@@ -18,7 +18,7 @@ use crate::CompareError;
 use isph::run::{apply_overrides, run_with, RunOptions};
 use isph::Scene;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Options of `compare converge`.
 #[derive(Debug, Clone)]
@@ -541,18 +541,10 @@ fn write_tables(
     slopes: &[SlopeRow],
     figures: &[PathBuf],
 ) -> Result<PathBuf, CompareError> {
-    fn csv_of<T: serde::Serialize>(rows: &[T], path: &Path) -> Result<(), CompareError> {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        for r in rows {
-            w.serialize(r).map_err(|e| CompareError::Table(e.to_string()))?;
-        }
-        let bytes = w.into_inner().map_err(|e| CompareError::Table(e.to_string()))?;
-        Ok(isph::output::write_atomic(path, &bytes)?)
-    }
-    csv_of(levels, &opts.out.join("levels.csv"))?;
-    csv_of(errors, &opts.out.join("errors.csv"))?;
-    csv_of(orders, &opts.out.join("orders.csv"))?;
-    csv_of(slopes, &opts.out.join("slopes.csv"))?;
+    crate::write_table(levels, &opts.out.join("levels.csv"))?;
+    crate::write_table(errors, &opts.out.join("errors.csv"))?;
+    crate::write_table(orders, &opts.out.join("orders.csv"))?;
+    crate::write_table(slopes, &opts.out.join("slopes.csv"))?;
     let mut md = format!("# Convergence study: {}\n\n", opts.scene.name);
     md.push_str(
         "| solver | h [mm] | particles or cells | steps | wall [s] | source |\n|---|---:|---:|---:|---:|---|\n",

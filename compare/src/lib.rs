@@ -40,3 +40,14 @@ pub enum CompareError {
     #[error("table: {0}")]
     Table(String),
 }
+
+/// Writes serialisable rows as a CSV table with a header, atomically (a temporary file, then a
+/// rename).
+pub fn write_table<T: serde::Serialize>(rows: &[T], path: &std::path::Path) -> Result<(), CompareError> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r).map_err(|e| CompareError::Table(e.to_string()))?;
+    }
+    let bytes = w.into_inner().map_err(|e| CompareError::Table(e.to_string()))?;
+    Ok(isph::output::write_atomic(path, &bytes)?)
+}

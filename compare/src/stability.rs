@@ -128,7 +128,7 @@ fn common(
         .count();
     rows.add("no fluid particle inside a wall", format!("{inside}"), inside == 0);
     rows.add("mass exact", format!("drift {:.1e}", s.mass_drift), s.mass_drift == 0.0);
-    let ke_max = isph_history_max(out, 4)?;
+    let ke_max = kinetic_energy(out)?.into_iter().fold(0.0, f64::max);
     let ratio = ke_max / e_release.max(1e-300);
     rows.add(
         "max kinetic energy <= releasable potential energy",
@@ -143,10 +143,10 @@ fn common(
     Ok(Some((s, sim)))
 }
 
-/// The largest value of column `k` of a run's density_error.csv.
-fn isph_history_max(out: &Path, k: usize) -> Result<f64, CompareError> {
+/// The kinetic-energy history of a run (column 4 of density_error.csv) [J/m].
+fn kinetic_energy(out: &Path) -> Result<Vec<f64>, CompareError> {
     let d = crate::data::Dataset::read(&out.join("density_error.csv"))?;
-    Ok(d.rows.iter().map(|r| r[k]).fold(0.0, f64::max))
+    Ok(d.rows.iter().map(|r| r[4]).collect())
 }
 
 fn last_front(out: &Path) -> Result<(f64, f64), CompareError> {
@@ -298,9 +298,9 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
                 hit.map_or("never".into(), |t| format!("at t = {t:.3} s")),
                 hit.is_some(),
             );
-            let d = crate::data::Dataset::read(&out.join("density_error.csv"))?;
-            let ke_max = d.rows.iter().map(|r| r[4]).fold(0.0, f64::max);
-            let ke_end = d.rows.last().map_or(f64::NAN, |r| r[4]);
+            let ke = kinetic_energy(out)?;
+            let ke_max = ke.iter().copied().fold(0.0, f64::max);
+            let ke_end = ke.last().copied().unwrap_or(f64::NAN);
             r.add(
                 "impacts and breaking dissipate: KE at t_end < 1/2 max KE",
                 format!("{:.3} of max at t = {:.2} s", ke_end / ke_max, s.t_reached_s),
@@ -456,11 +456,6 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
     }
     let table = opts.out.join("stability.md");
     isph::output::write_atomic(&table, md.as_bytes())?;
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in &rows {
-        w.serialize(r).map_err(|e| CompareError::Table(e.to_string()))?;
-    }
-    let bytes = w.into_inner().map_err(|e| CompareError::Table(e.to_string()))?;
-    isph::output::write_atomic(&opts.out.join("stability.csv"), &bytes)?;
+    crate::write_table(&rows, &opts.out.join("stability.csv"))?;
     Ok(Report { rows, cases, table })
 }
