@@ -1,13 +1,14 @@
 //! Benchmark of one time step at growing particle counts: a dam break in a tank (the
 //! Koshizuka & Oka geometry) scaled so that it holds about N fluid particles.
 
-use crate::scene::Scene;
+use crate::scene::{PreconditionerKind, Scene};
 use crate::simulation::Simulation;
 use std::time::Instant;
 
 /// One row of the benchmark table.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct BenchRow {
+    pub preconditioner: PreconditionerKind,
     pub fluid_particles: usize,
     pub wall_particles: usize,
     pub threads: usize,
@@ -16,13 +17,15 @@ pub struct BenchRow {
     pub neighbours_ms: f64,
     pub assembly_ms: f64,
     pub solve_ms: f64,
+    /// Building the preconditioner (part of `solve_ms`).
+    pub preconditioner_ms: f64,
     pub rest_ms: f64,
     pub mean_poisson_iterations: f64,
     pub particle_steps_per_s: f64,
 }
 
 /// The benchmark scene: a 1 x 2 column in a 4 x 4 tank at spacing 1/sqrt(N/2).
-pub fn scene(n_target: usize) -> Scene {
+pub fn scene(n_target: usize, preconditioner: PreconditionerKind) -> Scene {
     let dx = (2.0 / n_target as f64).sqrt();
     let text = format!(
         r#"
@@ -42,12 +45,14 @@ solid_side = "right"
 times_s = []
 "#
     );
-    Scene::from_toml_str(&text).expect("benchmark scene is valid")
+    let mut scene = Scene::from_toml_str(&text).expect("benchmark scene is valid");
+    scene.numerics.pressure.preconditioner = preconditioner;
+    scene
 }
 
 /// Runs `steps` steps (after `warmup` untimed ones) and reports the mean cost per step.
-pub fn measure(n_target: usize, warmup: u64, steps: u64) -> BenchRow {
-    let mut sim = Simulation::new(scene(n_target)).expect("benchmark scene has fluid");
+pub fn measure(n_target: usize, preconditioner: PreconditionerKind, warmup: u64, steps: u64) -> BenchRow {
+    let mut sim = Simulation::new(scene(n_target, preconditioner)).expect("benchmark scene has fluid");
     for _ in 0..warmup {
         sim.step(1.0).expect("benchmark step");
     }
@@ -63,7 +68,9 @@ pub fn measure(n_target: usize, warmup: u64, steps: u64) -> BenchRow {
     let neighbours_ms = d(sim.times.neighbours_s, before.neighbours_s);
     let assembly_ms = d(sim.times.poisson_assembly_s, before.poisson_assembly_s);
     let solve_ms = d(sim.times.poisson_solve_s, before.poisson_solve_s);
+    let preconditioner_ms = d(sim.times.poisson_preconditioner_s, before.poisson_preconditioner_s);
     BenchRow {
+        preconditioner,
         fluid_particles: sim.particles.n_fluid,
         wall_particles: sim.particles.n_wall(),
         threads: rayon::current_num_threads(),
@@ -72,6 +79,7 @@ pub fn measure(n_target: usize, warmup: u64, steps: u64) -> BenchRow {
         neighbours_ms,
         assembly_ms,
         solve_ms,
+        preconditioner_ms,
         rest_ms: ms - neighbours_ms - assembly_ms - solve_ms,
         mean_poisson_iterations: iters as f64 / steps as f64,
         particle_steps_per_s: sim.particles.n_fluid as f64 / (ms * 1e-3),

@@ -1,6 +1,6 @@
 //! Preconditioned Krylov solvers for sparse systems in `sprs` CSR form: CG for symmetric
 //! positive-definite matrices, BiCGSTAB (van der Vorst 1992) for the rest; Jacobi and ILU(0)
-//! preconditioners (Saad 2003, Sec. 10.3).
+//! preconditioners (Saad 2003, Sec. 10.3) and algebraic multigrid (`crate::amg`).
 //!
 //! Reductions are summed over fixed chunks in a fixed order, so that results are bit-identical
 //! for any number of threads.
@@ -65,6 +65,8 @@ pub fn spmv(a: &CsMat<f64>, x: &[f64], y: &mut [f64]) {
 pub enum Preconditioner {
     Jacobi(Vec<f64>),
     Ilu0(Ilu0),
+    /// One smoothed-aggregation multigrid V-cycle (`crate::amg`).
+    Amg(crate::amg::Amg),
 }
 
 impl Preconditioner {
@@ -84,10 +86,12 @@ impl Preconditioner {
         Preconditioner::Jacobi(inv)
     }
 
-    pub fn apply(&self, r: &[f64], z: &mut [f64]) {
+    /// z = M^-1 r for the matrix `a` the preconditioner was built from.
+    pub fn apply(&self, a: &CsMat<f64>, r: &[f64], z: &mut [f64]) {
         match self {
             Preconditioner::Jacobi(inv) => fill(z, |k, _| r[k] * inv[k]),
             Preconditioner::Ilu0(f) => f.solve(r, z),
+            Preconditioner::Amg(h) => h.apply(a, r, z),
         }
     }
 }
@@ -199,7 +203,7 @@ pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64
         Err(done) => return done,
     };
     let mut z = vec![0.0; n];
-    m.apply(&r, &mut z);
+    m.apply(a, &r, &mut z);
     let mut p = z.clone();
     let mut rz = dot(&r, &z);
     let mut ap = vec![0.0; n];
@@ -224,7 +228,7 @@ pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64
                 converged: true,
             };
         }
-        m.apply(&r, &mut z);
+        m.apply(a, &r, &mut z);
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
         rz = rz_new;
@@ -271,7 +275,7 @@ pub fn bicgstab(
         let beta = (rho_new / rho) * (alpha / omega);
         rho = rho_new;
         fill(&mut p, |k, pv| r[k] + beta * (pv - omega * v[k]));
-        m.apply(&p, &mut y);
+        m.apply(a, &p, &mut y);
         spmv(a, &y, &mut v);
         let rv = dot(&r_hat, &v);
         if rv == 0.0 || !rv.is_finite() {
@@ -292,7 +296,7 @@ pub fn bicgstab(
                 converged: true,
             };
         }
-        m.apply(&s, &mut z);
+        m.apply(a, &s, &mut z);
         spmv(a, &z, &mut t);
         let tt = dot(&t, &t);
         omega = if tt > 0.0 { dot(&t, &s) / tt } else { 0.0 };

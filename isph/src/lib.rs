@@ -4,12 +4,13 @@
 //!
 //! Module map: `kernel` (Eq. 10), `neighbours` (cell lists), `particles` (arrays and initial
 //! lattice), `boundary` (walls), `pressure` (projection; `pressure::poisson` assembles Eq. 15),
-//! `krylov` (CG, BiCGSTAB, preconditioners), `rheology` (Eq. 27 and regularisations),
+//! `krylov` (CG, BiCGSTAB, preconditioners), `amg` (multigrid preconditioner), `rheology` (Eq. 27 and regularisations),
 //! `turbulence` (Smagorinsky, Eqs. 5-8), `viscosity` (the viscous stage: `operators` Eqs. 23-24
 //! and Morris, `implicit` backward Euler), `shifting`, `timestep`,
 //! `simulation` (one step), `run` (a whole run with outputs), `checkpoint` (save and resume), `scene` (TOML scenes), `output`,
 //! `surface` (free-surface isoline), `diagnostics` (Eq. 28, front), `bench`.
 
+pub mod amg;
 pub mod bench;
 pub mod boundary;
 pub mod checkpoint;

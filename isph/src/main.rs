@@ -65,6 +65,9 @@ enum Command {
         steps: u64,
         #[arg(long)]
         threads: Option<usize>,
+        /// Poisson preconditioners to time at each size: jacobi, ilu0, amg.
+        #[arg(long, value_delimiter = ',', default_values_t = vec!["ilu0".to_string(), "amg".to_string()])]
+        preconditioners: Vec<String>,
     },
 }
 
@@ -194,25 +197,42 @@ fn real_main() -> Result<(), String> {
             );
             Ok(())
         }
-        Command::Bench { sizes, steps, threads } => {
+        Command::Bench {
+            sizes,
+            steps,
+            threads,
+            preconditioners,
+        } => {
             set_threads(threads)?;
-            println!("| fluid particles | wall particles | threads | ms/step | neighbours ms | Poisson assembly ms | Poisson solve ms | rest ms | Poisson iterations | particle-steps/s |");
-            println!("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+            let kinds = preconditioners
+                .iter()
+                .map(|s| {
+                    toml::Value::String(s.clone())
+                        .try_into::<isph::scene::PreconditionerKind>()
+                        .map_err(|_| format!("--preconditioners: `{s}` is not one of jacobi, ilu0, amg"))
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            println!("| preconditioner | fluid particles | wall particles | threads | ms/step | neighbours ms | Poisson assembly ms | Poisson solve ms | of which preconditioner ms | rest ms | Poisson iterations | particle-steps/s |");
+            println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
             for n in sizes {
-                let r = isph::bench::measure(n, 5, steps);
-                println!(
-                    "| {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} | {:.3e} |",
-                    r.fluid_particles,
-                    r.wall_particles,
-                    r.threads,
-                    r.ms_per_step,
-                    r.neighbours_ms,
-                    r.assembly_ms,
-                    r.solve_ms,
-                    r.rest_ms,
-                    r.mean_poisson_iterations,
-                    r.particle_steps_per_s
-                );
+                for &kind in &kinds {
+                    let r = isph::bench::measure(n, kind, 5, steps);
+                    println!(
+                        "| {:?} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} | {:.3e} |",
+                        r.preconditioner,
+                        r.fluid_particles,
+                        r.wall_particles,
+                        r.threads,
+                        r.ms_per_step,
+                        r.neighbours_ms,
+                        r.assembly_ms,
+                        r.solve_ms,
+                        r.preconditioner_ms,
+                        r.rest_ms,
+                        r.mean_poisson_iterations,
+                        r.particle_steps_per_s
+                    );
+                }
             }
             Ok(())
         }

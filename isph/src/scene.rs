@@ -237,11 +237,30 @@ pub enum PressureSolverKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum PreconditionerKind {
+    /// ILU(0) below `AMG_MIN_UNKNOWNS` unknowns, AMG from there on: the crossover measured by
+    /// `isph bench` (docs/convergence.md, "Scaling").
+    #[default]
+    Auto,
     /// Diagonal scaling.
     Jacobi,
     /// Incomplete LU with zero fill, ILU(0).
-    #[default]
     Ilu0,
+    /// Smoothed-aggregation algebraic multigrid, one V-cycle (`isph::amg`).
+    Amg,
+}
+
+/// Unknowns from which `PreconditionerKind::Auto` uses AMG.
+pub const AMG_MIN_UNKNOWNS: usize = 6_000;
+
+impl PreconditionerKind {
+    /// The preconditioner used for a system of `unknowns` rows.
+    pub fn resolve(self, unknowns: usize) -> Self {
+        match self {
+            Self::Auto if unknowns >= AMG_MIN_UNKNOWNS => Self::Amg,
+            Self::Auto => Self::Ilu0,
+            k => k,
+        }
+    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -921,9 +940,9 @@ pub const MAX_COORDINATE_M: f64 = 1e4;
 /// Largest CFL number of the adaptive step (see `validate`).
 pub const MAX_CFL: f64 = 0.5;
 
-/// Most particles a scene may make: `isph bench` measured 3.2 kB each (neighbour lists, the
-/// Poisson matrix and its ILU(0); 3.28 GB peak at 1.03M particles), so 6e6 take about 19 GB of
-/// the 24 GiB of the machines this project runs on.
+/// Most particles a scene may make: `isph bench` measured 3.4 kB each (neighbour lists, the
+/// Poisson matrix and its multigrid hierarchy; 3.48 GB peak at 1.03M particles), so 6e6 take
+/// about 20 GB of the 24 GiB of the machines this project runs on.
 pub const MAX_PARTICLES: f64 = 6.0e6;
 
 impl Scene {

@@ -84,6 +84,9 @@ pub struct StageTimes {
     pub density_and_surface_s: f64,
     pub poisson_assembly_s: f64,
     pub poisson_solve_s: f64,
+    /// Building the preconditioner (part of `poisson_solve_s`).
+    #[serde(default)]
+    pub poisson_preconditioner_s: f64,
     pub update_s: f64,
     pub shifting_s: f64,
 }
@@ -423,6 +426,7 @@ impl Simulation {
         let (proj, _) = pressure::solve_pressure(&mut self.particles, &nb, &inputs, &mut self.wall_dry);
         self.times.poisson_assembly_s += proj.assembly_s;
         self.times.poisson_solve_s += proj.solve_s;
+        self.times.poisson_preconditioner_s += proj.preconditioner_s;
         if let Some(i) = self.particles.pressure.iter().position(|x| !x.is_finite()) {
             return Err(SimError::NonFinite {
                 step: self.steps + 1,

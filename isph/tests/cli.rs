@@ -174,6 +174,62 @@ fn one_and_two_threads_give_identical_output() {
     );
 }
 
+/// The multigrid preconditioner (issue 6) on a mud dam break of 6,179 fluid particles: two
+/// Gauss-Seidel blocks of 4,096 rows, so the blocks' coupling and the parallel paths are in play.
+/// Its output must not depend on the thread count, and it must reach the same flow as ILU(0).
+#[test]
+fn amg_runs_are_thread_independent_and_agree_with_ilu0() {
+    let dir = scratch("amg");
+    let text = std::fs::read_to_string(scene("dambreak_mud.toml")).unwrap();
+    let mut front = Vec::new();
+    for pc in ["amg", "ilu0"] {
+        let with = format!("pressure = {{ density_relaxation = 0.1, preconditioner = \"{pc}\" }}");
+        let changed = text.replace("pressure = { density_relaxation = 0.1 }", &with);
+        assert_ne!(changed, text, "the scene's pressure line changed: update this test");
+        let file = dir.join(format!("mud_{pc}.toml"));
+        std::fs::write(&file, changed).unwrap();
+        let threads: &[&str] = if pc == "amg" { &["1", "2"] } else { &["2"] };
+        for &t in threads {
+            let out = dir.join(format!("{pc}{t}"));
+            let o = out.to_str().unwrap();
+            ok(&[
+                "run",
+                file.to_str().unwrap(),
+                "--out",
+                o,
+                "--dx",
+                "0.003",
+                "--t-end",
+                "0.03",
+            ]
+            .into_iter()
+            .chain(["--threads", t, "--quiet"])
+            .collect::<Vec<_>>());
+        }
+        let last = std::fs::read_to_string(dir.join(format!("{pc}2/front.csv"))).unwrap();
+        let x: f64 = last.lines().last().unwrap().split(',').nth(1).unwrap().parse().unwrap();
+        front.push(x);
+    }
+    let names: Vec<String> = files(&dir.join("amg1"))
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .filter(|n| n != "summary.json")
+        .collect();
+    assert_same(
+        &dir.join("amg1"),
+        &dir.join("amg2"),
+        &names.iter().map(String::as_str).collect::<Vec<_>>(),
+    );
+    // both solves stop at a relative residual of 1e-8, so the two flows differ by far less than
+    // a particle spacing (measured: 1.2e-9 m); 1e-6 m is 1/3000 of dx
+    assert!(
+        (front[0] - front[1]).abs() < 1e-6,
+        "fronts amg {} ilu0 {}",
+        front[0],
+        front[1]
+    );
+}
+
 #[test]
 fn an_injected_nan_stops_the_run_with_its_diagnostic_and_the_last_good_state() {
     let dir = scratch("nan");

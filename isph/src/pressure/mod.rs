@@ -24,6 +24,8 @@ pub struct ProjectionReport {
     /// Seconds spent assembling and solving.
     pub assembly_s: f64,
     pub solve_s: f64,
+    /// Seconds building the preconditioner (part of `solve_s`).
+    pub preconditioner_s: f64,
 }
 
 /// Kernel-sum density (Eq. 11, with the paper's stray dx' removed), including wall particles,
@@ -158,14 +160,20 @@ pub fn solve_pressure(
     let assembly_s = t0.elapsed().as_secs_f64();
     let t1 = std::time::Instant::now();
     let mut x: Vec<f64> = sys.particle.iter().map(|&i| p.pressure[i as usize]).collect();
-    let pre = match settings.preconditioner {
+    let pre = match settings.preconditioner.resolve(sys.particle.len()) {
         PreconditionerKind::Jacobi => Preconditioner::jacobi(&sys.matrix),
-        PreconditionerKind::Ilu0 => match Ilu0::new(&sys.matrix) {
+        PreconditionerKind::Amg => match crate::amg::Amg::new(&sys.matrix) {
+            Some(h) => Preconditioner::Amg(h),
+            None => Preconditioner::jacobi(&sys.matrix),
+        },
+        PreconditionerKind::Ilu0 | PreconditionerKind::Auto => match Ilu0::new(&sys.matrix) {
             Some(f) => Preconditioner::Ilu0(f),
             None => Preconditioner::jacobi(&sys.matrix),
         },
     };
-    // ILU(0) of a symmetric M-matrix is symmetric (it is IC(0)), so CG may use either
+    let preconditioner_s = t1.elapsed().as_secs_f64();
+    // ILU(0) of a symmetric M-matrix is symmetric (it is IC(0)), and the AMG cycle is symmetric
+    // for a symmetric matrix (forward then backward smoothing), so CG may use any of them
     let use_cg = settings.solver == PressureSolverKind::Auto && sys.symmetric;
     let solver = if use_cg { krylov::cg } else { krylov::bicgstab };
     let rep = solver(
@@ -194,6 +202,7 @@ pub fn solve_pressure(
         used_cg: use_cg,
         assembly_s,
         solve_s,
+        preconditioner_s,
     };
     (report, wall)
 }

@@ -1,0 +1,414 @@
+//! Smoothed-aggregation algebraic multigrid (Vaněk, Mandel & Brezina 1996, "Algebraic multigrid
+//! by smoothed aggregation for second and fourth order elliptic problems", Computing 56) used as
+//! a preconditioner: one V-cycle per application.
+//!
+//! Setup, level by level until at most `COARSEST_MAX` unknowns remain:
+//! 1. strong connections: j is strong for row i when |a_ij| >= theta max_k |a_ik| (k != i);
+//! 2. aggregation of the strong graph in Vaněk's three passes (whole neighbourhoods, then
+//!    attach the rest to a neighbouring aggregate, then group the leftovers);
+//! 3. tentative prolongator P0 (1 on a row's aggregate), smoothed by one damped Jacobi step:
+//!    P = (I - omega D^-1 A) P0 with omega = 4 / (3 rho(D^-1 A)), rho bounded by Gershgorin;
+//! 4. coarse operator A_c = P^T A P (Galerkin, with `sprs` products).
+//!
+//! The smoother is hybrid Gauss-Seidel: Gauss-Seidel inside fixed blocks of `BLOCK` rows, Jacobi
+//! between blocks, forward before the coarse correction and backward after it, so the cycle is
+//! a symmetric operator when A is (usable in CG). The blocks do not depend on the number of
+//! threads, so the preconditioner gives bit-identical results on any number of them. The
+//! coarsest system is solved by dense LU.
+//!
+//! Why: ILU(0)-preconditioned Krylov iterations on the SPH Poisson matrix grow like sqrt(N)
+//! (46 at 16k particles, 355 at 1M, docs/convergence.md); a multigrid cycle removes error at
+//! every scale, so its iteration count stays nearly flat in N.
+
+use crate::krylov::spmv;
+use crate::sparse::{self, RowChunk};
+use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
+use sprs::CsMat;
+
+/// Rows per Gauss-Seidel block (and per parallel chunk of the prolongator build).
+const BLOCK: usize = 4096;
+/// Unknowns at which coarsening stops and dense LU takes over.
+const COARSEST_MAX: usize = 300;
+const MAX_LEVELS: usize = 20;
+/// Strength-of-connection threshold theta.
+const STRENGTH_THETA: f64 = 0.25;
+/// Coarsening that keeps more than this fraction of the unknowns is not worth a level.
+const MIN_REDUCTION: f64 = 0.8;
+
+struct Level {
+    inv_diag: Vec<f64>,
+    /// Prolongator n x n_c.
+    p: CsMat<f64>,
+    /// Restriction P^T, n_c x n.
+    r: CsMat<f64>,
+}
+
+/// A smoothed-aggregation hierarchy for one matrix A. The hierarchy does not keep A itself:
+/// `apply` is given it again, so the finest (largest) operator is stored once.
+pub struct Amg {
+    levels: Vec<Level>,
+    /// Galerkin operators of levels 1, 2, ... (level 0 is A).
+    coarse_ops: Vec<CsMat<f64>>,
+    coarsest: Coarsest,
+}
+
+struct Coarsest {
+    unknowns: usize,
+    inv_diag: Vec<f64>,
+    lu: Option<nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>>,
+}
+
+/// Shape of a hierarchy, for reports and tests.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AmgShape {
+    /// Unknowns on each level, finest first (the last is solved directly).
+    pub unknowns: Vec<usize>,
+    /// Stored entries of each coarse level's matrix (level 1 first).
+    pub coarse_nonzeros: Vec<usize>,
+}
+
+impl AmgShape {
+    /// Operator complexity: entries of all levels over the `fine_nonzeros` of A.
+    pub fn operator_complexity(&self, fine_nonzeros: usize) -> f64 {
+        (fine_nonzeros + self.coarse_nonzeros.iter().sum::<usize>()) as f64 / fine_nonzeros.max(1) as f64
+    }
+}
+
+impl Amg {
+    /// Builds the hierarchy of A; None when a row has a zero or non-finite diagonal.
+    pub fn new(fine: &CsMat<f64>) -> Option<Self> {
+        let mut levels = Vec::new();
+        let mut coarse_ops: Vec<CsMat<f64>> = Vec::new();
+        loop {
+            let a = coarse_ops.last().unwrap_or(fine);
+            let inv_diag = inverse_diagonal(a)?;
+            let n = a.rows();
+            let coarsen = n > COARSEST_MAX && levels.len() + 1 < MAX_LEVELS;
+            let aggregates = coarsen
+                .then(|| aggregate(a, STRENGTH_THETA))
+                .filter(|&(_, n_agg)| n_agg > 0 && n_agg as f64 <= MIN_REDUCTION * n as f64);
+            let Some((agg, n_agg)) = aggregates else {
+                let coarsest = Coarsest::new(a, inv_diag);
+                return Some(Self {
+                    levels,
+                    coarse_ops,
+                    coarsest,
+                });
+            };
+            let p = smoothed_prolongator(a, &inv_diag, &agg, n_agg);
+            let r: CsMat<f64> = p.transpose_view().to_csr();
+            let ac = &r * &(a * &p);
+            levels.push(Level { inv_diag, p, r });
+            coarse_ops.push(ac);
+        }
+    }
+
+    pub fn shape(&self) -> AmgShape {
+        let mut unknowns: Vec<usize> = self.levels.iter().map(|l| l.p.rows()).collect();
+        unknowns.push(self.coarsest.unknowns);
+        AmgShape {
+            unknowns,
+            coarse_nonzeros: self.coarse_ops.iter().map(|a| a.nnz()).collect(),
+        }
+    }
+
+    /// z = one V(1,1)-cycle for the matrix A the hierarchy was built from, applied to r, from a
+    /// zero initial guess.
+    pub fn apply(&self, a: &CsMat<f64>, r: &[f64], z: &mut [f64]) {
+        z.iter_mut().for_each(|v| *v = 0.0);
+        self.cycle(0, a, r, z);
+    }
+
+    fn cycle(&self, l: usize, a: &CsMat<f64>, b: &[f64], x: &mut [f64]) {
+        let Some(lev) = self.levels.get(l) else {
+            self.coarsest.solve(a, b, x);
+            return;
+        };
+        let n = b.len();
+        hybrid_gauss_seidel(a, &lev.inv_diag, b, x, false);
+        let mut res = vec![0.0; n];
+        spmv(a, x, &mut res);
+        res.iter_mut().zip(b).for_each(|(r, bi)| *r = bi - *r);
+        let nc = lev.r.rows();
+        let mut bc = vec![0.0; nc];
+        spmv(&lev.r, &res, &mut bc);
+        let mut xc = vec![0.0; nc];
+        self.cycle(l + 1, &self.coarse_ops[l], &bc, &mut xc);
+        spmv(&lev.p, &xc, &mut res);
+        x.iter_mut().zip(&res).for_each(|(v, e)| *v += e);
+        hybrid_gauss_seidel(a, &lev.inv_diag, b, x, true);
+    }
+}
+
+impl Coarsest {
+    fn new(a: &CsMat<f64>, inv_diag: Vec<f64>) -> Self {
+        let n = a.rows();
+        let lu = (n <= COARSEST_MAX * 4).then(|| {
+            let mut d = DMatrix::<f64>::zeros(n, n);
+            for (i, row) in a.outer_iterator().enumerate() {
+                for (j, &v) in row.iter() {
+                    d[(i, j)] = v;
+                }
+            }
+            d.lu()
+        });
+        Self {
+            unknowns: n,
+            inv_diag,
+            lu,
+        }
+    }
+
+    fn solve(&self, a: &CsMat<f64>, b: &[f64], x: &mut [f64]) {
+        if let Some(sol) = self.lu.as_ref().and_then(|lu| lu.solve(&DVector::from_column_slice(b))) {
+            if sol.iter().all(|v| v.is_finite()) {
+                x.copy_from_slice(sol.as_slice());
+                return;
+            }
+        }
+        // singular or too large for dense LU: smoothing only
+        for _ in 0..10 {
+            hybrid_gauss_seidel(a, &self.inv_diag, b, x, false);
+            hybrid_gauss_seidel(a, &self.inv_diag, b, x, true);
+        }
+    }
+}
+
+fn inverse_diagonal(a: &CsMat<f64>) -> Option<Vec<f64>> {
+    a.outer_iterator()
+        .enumerate()
+        .map(|(i, row)| {
+            let d = row.get(i).copied().unwrap_or(0.0);
+            (d != 0.0 && d.is_finite()).then(|| 1.0 / d)
+        })
+        .collect()
+}
+
+/// One sweep of Gauss-Seidel inside each block of `BLOCK` rows, with the values of the other
+/// blocks from before the sweep; rows in reverse order when `backward`.
+fn hybrid_gauss_seidel(a: &CsMat<f64>, inv_diag: &[f64], b: &[f64], x: &mut [f64], backward: bool) {
+    let old = x.to_vec();
+    let ip = a.indptr();
+    let ip = ip.raw_storage();
+    let (idx, val) = (a.indices(), a.data());
+    let sweep = |(c, xs): (usize, &mut [f64])| {
+        let start = c * BLOCK;
+        let end = start + xs.len();
+        let mut row = |k: usize| {
+            let i = start + k;
+            let mut s = b[i];
+            for p in ip[i]..ip[i + 1] {
+                let j = idx[p];
+                let xj = if (start..end).contains(&j) {
+                    xs[j - start]
+                } else {
+                    old[j]
+                };
+                s -= val[p] * xj;
+            }
+            xs[k] += s * inv_diag[i];
+        };
+        let len = end - start;
+        if backward {
+            (0..len).rev().for_each(&mut row);
+        } else {
+            (0..len).for_each(&mut row);
+        }
+    };
+    if x.len() <= BLOCK {
+        sweep((0, x));
+    } else {
+        x.par_chunks_mut(BLOCK).enumerate().for_each(sweep);
+    }
+}
+
+/// Vaněk's aggregation of the strong-connection graph: the aggregate of each row and the number
+/// of aggregates. Every row gets an aggregate (a row without strong neighbours is its own).
+fn aggregate(a: &CsMat<f64>, theta: f64) -> (Vec<u32>, usize) {
+    const NONE: u32 = u32::MAX;
+    let n = a.rows();
+    // strong neighbours of each row, with |a_ij|
+    let strong: Vec<Vec<(u32, f64)>> = (0..n)
+        .into_par_iter()
+        .with_min_len(BLOCK)
+        .map(|i| {
+            let row = a.outer_view(i).expect("row in range");
+            let max = row
+                .iter()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, v)| v.abs())
+                .fold(0.0, f64::max);
+            if max == 0.0 {
+                return Vec::new();
+            }
+            row.iter()
+                .filter(|&(j, v)| j != i && v.abs() >= theta * max)
+                .map(|(j, v)| (j as u32, v.abs()))
+                .collect()
+        })
+        .collect();
+    let mut agg = vec![NONE; n];
+    let mut count = 0u32;
+    // pass 1: rows whose whole strong neighbourhood is free start an aggregate
+    for i in 0..n {
+        if agg[i] == NONE && !strong[i].is_empty() && strong[i].iter().all(|&(j, _)| agg[j as usize] == NONE) {
+            agg[i] = count;
+            for &(j, _) in &strong[i] {
+                agg[j as usize] = count;
+            }
+            count += 1;
+        }
+    }
+    // pass 2: the rest join the aggregate of their strongest pass-1 neighbour
+    let first = agg.clone();
+    for i in 0..n {
+        if agg[i] == NONE {
+            let best = strong[i]
+                .iter()
+                .filter(|&&(j, _)| first[j as usize] != NONE)
+                .max_by(|x, y| x.1.total_cmp(&y.1));
+            if let Some(&(j, _)) = best {
+                agg[i] = first[j as usize];
+            }
+        }
+    }
+    // pass 3: leftovers form aggregates with their free strong neighbours
+    for i in 0..n {
+        if agg[i] == NONE {
+            agg[i] = count;
+            for &(j, _) in &strong[i] {
+                if agg[j as usize] == NONE {
+                    agg[j as usize] = count;
+                }
+            }
+            count += 1;
+        }
+    }
+    (agg, count as usize)
+}
+
+/// P = (I - omega D^-1 A) P0 with omega = 4 / (3 rho), rho >= rho(D^-1 A) by Gershgorin.
+fn smoothed_prolongator(a: &CsMat<f64>, inv_diag: &[f64], agg: &[u32], n_agg: usize) -> CsMat<f64> {
+    let n = a.rows();
+    let rho = (0..n)
+        .into_par_iter()
+        .with_min_len(BLOCK)
+        .map(|i| {
+            let row = a.outer_view(i).expect("row in range");
+            row.data().iter().map(|v| v.abs()).sum::<f64>() * inv_diag[i].abs()
+        })
+        .reduce(|| 0.0, f64::max);
+    let omega = 4.0 / (3.0 * rho.max(1.0));
+    let chunks: Vec<RowChunk> = (0..n.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|c| {
+            let rows = c * BLOCK..((c + 1) * BLOCK).min(n);
+            let mut out = RowChunk::with_capacity(rows.len(), 8);
+            let mut entries = Vec::with_capacity(64);
+            for i in rows {
+                entries.clear();
+                entries.push((agg[i] as usize, 1.0));
+                let s = omega * inv_diag[i];
+                for (j, &v) in a.outer_view(i).expect("row in range").iter() {
+                    entries.push((agg[j] as usize, -s * v));
+                }
+                out.push_row(&mut entries);
+            }
+            out
+        })
+        .collect();
+    sparse::join(n_agg, chunks)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::krylov::{bicgstab, cg, Preconditioner};
+    use sprs::TriMat;
+
+    /// 5-point Laplacian on an m x m grid with Dirichlet walls, plus an optional skew
+    /// (convection-like) part that makes it non-symmetric.
+    fn laplacian_2d(m: usize, skew: f64) -> CsMat<f64> {
+        let n = m * m;
+        let mut t = TriMat::new((n, n));
+        for i in 0..m {
+            for j in 0..m {
+                let k = i * m + j;
+                t.add_triplet(k, k, 4.0);
+                let mut add = |ii: usize, jj: usize, v: f64| t.add_triplet(k, ii * m + jj, v);
+                if i > 0 {
+                    add(i - 1, j, -1.0 - skew);
+                }
+                if i + 1 < m {
+                    add(i + 1, j, -1.0 + skew);
+                }
+                if j > 0 {
+                    add(i, j - 1, -1.0);
+                }
+                if j + 1 < m {
+                    add(i, j + 1, -1.0);
+                }
+            }
+        }
+        t.to_csr()
+    }
+
+    #[test]
+    fn hierarchy_coarsens_to_a_direct_solve() {
+        let a = laplacian_2d(100, 0.0);
+        let amg = Amg::new(&a).unwrap();
+        let s = amg.shape();
+        assert_eq!(s.unknowns[0], 10_000);
+        assert!(*s.unknowns.last().unwrap() <= COARSEST_MAX, "{s:?}");
+        assert!(s.unknowns.windows(2).all(|w| w[1] < w[0]), "{s:?}");
+        // smoothed aggregation on a 5-point stencil: complexity well below 2 (Vaněk et al.)
+        assert!(s.operator_complexity(a.nnz()) < 2.0, "{s:?}");
+    }
+
+    /// The point of multigrid: iterations that do not grow with the grid. The ILU(0) iteration
+    /// count grows like the grid side (x 4 here from 32 to 256); AMG-CG's may grow by a few.
+    #[test]
+    fn iterations_stay_flat_as_the_grid_grows() {
+        let mut its = Vec::new();
+        for m in [32usize, 256] {
+            let a = laplacian_2d(m, 0.0);
+            let b: Vec<f64> = (0..m * m).map(|k| ((k * 7919) % 13) as f64 - 6.0).collect();
+            let pre = Preconditioner::Amg(Amg::new(&a).unwrap());
+            let mut x = vec![0.0; m * m];
+            let rep = cg(&a, &b, &mut x, &pre, 1e-8, 500);
+            assert!(rep.converged, "{m}: {rep:?}");
+            its.push(rep.iterations);
+        }
+        assert!(its[1] <= its[0] + 6, "{its:?}");
+        assert!(its[1] <= 25, "{its:?}");
+    }
+
+    #[test]
+    fn preconditions_a_non_symmetric_system_in_bicgstab() {
+        let m = 128;
+        let a = laplacian_2d(m, 0.3);
+        let b = vec![1.0; m * m];
+        let mut x = vec![0.0; m * m];
+        let pre = Preconditioner::Amg(Amg::new(&a).unwrap());
+        let rep = bicgstab(&a, &b, &mut x, &pre, 1e-10, 200);
+        assert!(rep.converged && rep.iterations < 30, "{rep:?}");
+        let mut ax = vec![0.0; m * m];
+        spmv(&a, &x, &mut ax);
+        let err = ax.iter().zip(&b).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-7, "{err}");
+    }
+
+    #[test]
+    fn small_systems_are_solved_directly() {
+        let a = laplacian_2d(10, 0.0);
+        let amg = Amg::new(&a).unwrap();
+        assert_eq!(amg.shape().unknowns, vec![100]);
+        let b = vec![1.0; 100];
+        let mut z = vec![0.0; 100];
+        amg.apply(&a, &b, &mut z);
+        let mut az = vec![0.0; 100];
+        spmv(&a, &z, &mut az);
+        assert!(az.iter().all(|v| (v - 1.0).abs() < 1e-12));
+    }
+}
