@@ -77,7 +77,8 @@ pub fn hydrostatic_check(sim: &isph::Simulation, depth_m: f64) -> HydrostaticChe
     let a = (n * syp - sy * sp) / (n * syy - sy * sy);
     let b = (sp - a * sy) / n;
     let g = sim.gravity.norm();
-    let rho_g_h = p.rho0 * g * depth_m;
+    let rho0 = p.rest_density[0];
+    let rho_g_h = rho0 * g * depth_m;
     let resid = ((0..p.n_fluid)
         .map(|i| (p.pressure[i] - (a * p.pos[i].y + b)).powi(2))
         .sum::<f64>()
@@ -88,7 +89,7 @@ pub fn hydrostatic_check(sim: &isph::Simulation, depth_m: f64) -> HydrostaticChe
         bottom_pressure_pa: b,
         rho_g_h_pa: rho_g_h,
         bottom_pressure_error: (b - rho_g_h) / rho_g_h,
-        gradient_error: (-a - p.rho0 * g) / (p.rho0 * g),
+        gradient_error: (-a - rho0 * g) / (rho0 * g),
         profile_nonlinearity: resid / rho_g_h,
         max_speed_m_s: isph::diagnostics::max_speed(p),
         sqrt_gh_m_s: (g * depth_m).sqrt(),

@@ -76,7 +76,11 @@ fn releasable_energy(sim: &Simulation) -> f64 {
     let p = &sim.particles;
     let g = sim.gravity.norm();
     let y0 = p.pos[..p.n_fluid].iter().map(|q| q.y).fold(f64::INFINITY, f64::min);
-    p.pos[..p.n_fluid].iter().map(|q| p.mass * g * (q.y - y0)).sum()
+    p.pos[..p.n_fluid]
+        .iter()
+        .zip(&p.mass)
+        .map(|(q, m)| m * g * (q.y - y0))
+        .sum()
 }
 
 /// The spacing factor of `--quick`: 1.5, except the tank, whose 0.5 m depth must stay a whole

@@ -43,6 +43,10 @@ pub struct SimState {
     pub free_surface: Vec<bool>,
     pub wall_dry: Vec<bool>,
     pub stage_seconds: StageTimes,
+    /// Rest density of the wall particles, which follows the phases next to them in a
+    /// multi-phase scene [kg/m^3]; empty for one phase.
+    #[serde(default)]
+    pub wall_rest_density: Vec<f64>,
 }
 
 /// The run loop's counters and histories (see `run::run_with`).
@@ -50,6 +54,9 @@ pub struct SimState {
 pub struct RunState {
     pub mass_initial_kg_per_m: f64,
     pub front_rows: Vec<Vec<f64>>,
+    /// t, then x_min, x_max, y_max and thickness of each phase (multi-phase scenes).
+    #[serde(default)]
+    pub phase_rows: Vec<Vec<f64>>,
     pub density_error_rows: Vec<Vec<f64>>,
     pub step_rows: Vec<Vec<f64>>,
     /// Written VTU files by time.
@@ -145,6 +152,11 @@ impl SimState {
             free_surface: p.free_surface.clone(),
             wall_dry: sim.wall_dry().to_vec(),
             stage_seconds: sim.times,
+            wall_rest_density: if p.is_multiphase() {
+                p.rest_density[p.n_fluid..].to_vec()
+            } else {
+                Vec::new()
+            },
         }
     }
 }
@@ -207,6 +219,15 @@ impl Checkpoint {
             ("density", s.density.len(), n),
             ("free_surface", s.free_surface.len(), n),
             ("wall_dry", s.wall_dry.len(), sim.particles.n_wall()),
+            (
+                "wall_rest_density",
+                s.wall_rest_density.len(),
+                if sim.particles.is_multiphase() {
+                    sim.particles.n_wall()
+                } else {
+                    0
+                },
+            ),
         ];
         for (name, got, want) in lengths {
             if got != want {
@@ -218,6 +239,7 @@ impl Checkpoint {
                 .iter()
                 .chain(&s.kernel_density)
                 .chain(&s.density)
+                .chain(&s.wall_rest_density)
                 .all(|x| x.is_finite())
             && s.time_s.is_finite()
             && s.time_s >= 0.0;
@@ -231,6 +253,12 @@ impl Checkpoint {
         p.kernel_density.clone_from(&s.kernel_density);
         p.density.clone_from(&s.density);
         p.free_surface.clone_from(&s.free_surface);
+        let dx = sim.scene.numerics.dx_m;
+        for (k, &r) in s.wall_rest_density.iter().enumerate() {
+            let w = p.n_fluid + k;
+            p.rest_density[w] = r;
+            p.mass[w] = r * dx * dx;
+        }
         sim.restore_counters(s);
         Ok(sim)
     }

@@ -15,7 +15,8 @@ use crate::particles::Particles;
 pub fn density_error(p: &Particles) -> (f64, f64, f64) {
     let (mut s_in, mut n_in, mut s_all, mut max_in) = (0.0, 0usize, 0.0, 0.0f64);
     for i in 0..p.n_fluid {
-        let e = (p.kernel_density[i] - p.rho0).abs() / p.rho0;
+        let r0 = p.rest_density[i];
+        let e = (p.kernel_density[i] - r0).abs() / r0;
         s_all += e;
         if !p.free_surface[i] {
             s_in += e;
@@ -45,6 +46,53 @@ pub fn front_position(p: &Particles, nb: &Neighbours, dx: f64) -> f64 {
     x + 0.5 * dx
 }
 
+/// Where one phase of a multi-phase scene is: its particles with at least three neighbours of
+/// the same phase (stragglers carried off do not count), each taken as a dx x dx square.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseExtent {
+    /// Leftmost and rightmost edge [m].
+    pub x_min_m: f64,
+    pub x_max_m: f64,
+    /// Highest edge [m].
+    pub y_max_m: f64,
+    /// Largest vertical thickness of a column of width dx [m].
+    pub thickness_m: f64,
+}
+
+pub fn phase_extent(p: &Particles, nb: &Neighbours, phase: u8, dx: f64) -> PhaseExtent {
+    let mut e = PhaseExtent {
+        x_min_m: f64::INFINITY,
+        x_max_m: f64::NEG_INFINITY,
+        y_max_m: f64::NEG_INFINITY,
+        thickness_m: 0.0,
+    };
+    let mut columns: std::collections::BTreeMap<i64, (f64, f64)> = Default::default();
+    for i in 0..p.n_fluid {
+        if p.phase[i] != phase {
+            continue;
+        }
+        let same = nb
+            .range(i)
+            .filter(|&q| {
+                let j = nb.j[q] as usize;
+                j < p.n_fluid && nb.w[q] > 0.0 && p.phase[j] == phase
+            })
+            .count();
+        if same < 3 {
+            continue;
+        }
+        let q = p.pos[i];
+        e.x_min_m = e.x_min_m.min(q.x - 0.5 * dx);
+        e.x_max_m = e.x_max_m.max(q.x + 0.5 * dx);
+        e.y_max_m = e.y_max_m.max(q.y + 0.5 * dx);
+        let c = columns.entry((q.x / dx).floor() as i64).or_insert((q.y, q.y));
+        c.0 = c.0.min(q.y);
+        c.1 = c.1.max(q.y);
+    }
+    e.thickness_m = columns.values().map(|(lo, hi)| hi - lo + dx).fold(0.0, f64::max);
+    e
+}
+
 /// Largest fluid speed [m/s].
 pub fn max_speed(p: &Particles) -> f64 {
     p.vel[..p.n_fluid].iter().map(|v| v.norm()).fold(0.0, f64::max)
@@ -52,5 +100,13 @@ pub fn max_speed(p: &Particles) -> f64 {
 
 /// Kinetic energy of the fluid [J per m of span].
 pub fn kinetic_energy(p: &Particles) -> f64 {
-    0.5 * p.mass * p.vel[..p.n_fluid].iter().map(|v| v.norm_squared()).sum::<f64>()
+    // phase by phase: 0.5 m_k sum |v|^2 over the particles of phase k
+    let mut sum = vec![0.0; p.n_phases];
+    let mut mass = vec![0.0; p.n_phases];
+    for i in 0..p.n_fluid {
+        let k = p.phase[i] as usize;
+        sum[k] += p.vel[i].norm_squared();
+        mass[k] = p.mass[i];
+    }
+    sum.iter().zip(&mass).map(|(s, m)| 0.5 * m * s).sum()
 }

@@ -101,7 +101,7 @@ pub struct ExtraField<'a> {
 }
 
 /// Writes all particles (fluid and wall) as VTK vertices with velocity, pressure, density,
-/// free-surface flag and kind (0 fluid, 1 wall).
+/// free-surface flag, kind (0 fluid, 1 wall) and, with several phases, phase.
 pub fn write_vtu(path: &Path, p: &Particles, extra: &[ExtraField]) -> Result<(), OutputError> {
     let n = p.len();
     let points: Vec<f64> = p.pos.iter().flat_map(|q| [q.x, q.y, 0.0]).collect();
@@ -115,6 +115,11 @@ pub fn write_vtu(path: &Path, p: &Particles, extra: &[ExtraField]) -> Result<(),
         Attribute::scalars("free_surface", 1).with_data(fs),
         Attribute::scalars("kind", 1).with_data(kind),
     ];
+    if p.is_multiphase() {
+        // index into the scene's phases (0 = fluid); walls 0
+        let phase: Vec<i32> = p.phase.iter().map(|&k| k as i32).collect();
+        point.push(Attribute::scalars("phase", 1).with_data(phase));
+    }
     for e in extra {
         point.push(Attribute::scalars(e.name, 1).with_data(e.values.to_vec()));
     }

@@ -27,10 +27,16 @@ pub struct Particles {
     pub density: Vec<f64>,
     /// Free-surface flag of the last projection (fluid particles only; false for walls).
     pub free_surface: Vec<bool>,
-    /// Mass of every particle [kg per m of span]: rho_0 dx^2.
-    pub mass: f64,
-    /// Reference density rho_0 [kg/m^3].
-    pub rho0: f64,
+    /// Phase of every particle: index into `Scene::materials()` (0 = `fluid`). Walls: 0.
+    pub phase: Vec<u8>,
+    /// Mass of every particle [kg per m of span]: rest density times dx^2.
+    pub mass: Vec<f64>,
+    /// Reference density rho_0 of every particle's phase [kg/m^3]. A wall particle takes the
+    /// Shepard mean of its fluid neighbours' (`Simulation`, multi-phase scenes only), so that
+    /// a heavy phase on a wall sees a wall of its own density.
+    pub rest_density: Vec<f64>,
+    /// Number of phases of the scene.
+    pub n_phases: usize,
 }
 
 impl Particles {
@@ -54,8 +60,13 @@ impl Particles {
     pub fn from_scene(scene: &Scene, walls: &Walls) -> Self {
         let dx = scene.numerics.dx_m;
         let origin = lattice_origin(scene);
-        let mut fluid = Vec::new();
-        for region in &scene.fluid.regions {
+        let materials = scene.materials();
+        let mut fluid: Vec<(Vec2, u8)> = Vec::new();
+        for (phase, region) in materials
+            .iter()
+            .enumerate()
+            .flat_map(|(k, m)| m.regions.iter().map(move |r| (k as u8, r)))
+        {
             let (lo, hi) = region_bbox(region);
             let i0 = ((lo.x - origin.x) / dx - 0.5).floor() as i64;
             let i1 = ((hi.x - origin.x) / dx).ceil() as i64;
@@ -65,37 +76,100 @@ impl Particles {
                 for i in i0..=i1 {
                     let p = origin + Vec2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
                     if region_contains(region, p) && walls.admits_fluid(p) {
-                        fluid.push(p);
+                        fluid.push((p, phase));
                     }
                 }
             }
         }
-        // regions may overlap: keep one particle per lattice site, in a fixed order
-        fluid.sort_by(|a, b| a.y.total_cmp(&b.y).then(a.x.total_cmp(&b.x)));
-        fluid.dedup_by(|a, b| (*a - *b).norm() < 1e-6 * dx);
+        // regions may overlap: keep one particle per lattice site, in a fixed order, of the
+        // last phase that claims the site
+        fluid.sort_by(|a, b| {
+            a.0.y
+                .total_cmp(&b.0.y)
+                .then(a.0.x.total_cmp(&b.0.x))
+                .then(b.1.cmp(&a.1))
+        });
+        fluid.dedup_by(|a, b| (a.0 - b.0).norm() < 1e-6 * dx);
         let periodic_x = scene.periodic.as_ref().map(|p| (p.x_min_m, p.x_max_m));
         let wall = walls.lattice_particles(origin, dx, periodic_x);
         let n_fluid = fluid.len();
-        let mut pos = fluid;
+        let mut phase: Vec<u8> = fluid.iter().map(|f| f.1).collect();
+        let mut pos: Vec<Vec2> = fluid.into_iter().map(|f| f.0).collect();
         pos.extend(wall);
         let n = pos.len();
-        let rho0 = scene.fluid.density_kg_m3;
+        phase.resize(n, 0);
+        let rest_density: Vec<f64> = phase.iter().map(|&k| materials[k as usize].density_kg_m3).collect();
         Self {
             n_fluid,
             vel: vec![Vec2::zeros(); n],
             pressure: vec![0.0; n],
-            density: vec![rho0; n],
-            kernel_density: vec![rho0; n],
+            density: rest_density.clone(),
+            kernel_density: rest_density.clone(),
             free_surface: vec![false; n],
-            mass: rho0 * dx * dx,
-            rho0,
+            mass: rest_density.iter().map(|r| r * dx * dx).collect(),
+            rest_density,
+            phase,
+            n_phases: materials.len(),
             pos,
         }
     }
 
     /// Total fluid mass [kg per m of span].
     pub fn fluid_mass(&self) -> f64 {
-        self.mass * self.n_fluid as f64
+        self.phase_masses().iter().sum()
+    }
+
+    /// Fluid mass of each phase [kg per m of span]: the phase's particle mass times its count.
+    pub fn phase_masses(&self) -> Vec<f64> {
+        let mut count = vec![0usize; self.n_phases];
+        let mut mass = vec![0.0; self.n_phases];
+        for i in 0..self.n_fluid {
+            count[self.phase[i] as usize] += 1;
+            mass[self.phase[i] as usize] = self.mass[i];
+        }
+        mass.iter().zip(&count).map(|(m, &c)| m * c as f64).collect()
+    }
+
+    /// Smallest rest density of a fluid particle [kg/m^3] (for kinematic-viscosity bounds).
+    pub fn min_rest_density(&self) -> f64 {
+        self.rest_density[..self.n_fluid]
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    pub fn is_multiphase(&self) -> bool {
+        self.n_phases > 1
+    }
+
+    /// Multi-phase scenes: every wall particle takes the Shepard mean of its fluid neighbours'
+    /// rest density (and the matching mass), keeping the last value where it has none. Single
+    /// phase: nothing to do (all are rho_0 already).
+    pub fn update_wall_density(&mut self, nb: &crate::neighbours::Neighbours, dx: f64) {
+        if !self.is_multiphase() {
+            return;
+        }
+        let nf = self.n_fluid;
+        let (fluid, wall) = self.rest_density.split_at_mut(nf);
+        wall.iter_mut().enumerate().for_each(|(k, rw)| {
+            let (mut s, mut ws) = (0.0, 0.0);
+            for q in nb.range(nf + k) {
+                let j = nb.j[q] as usize;
+                if j < nf {
+                    s += fluid[j] * nb.w[q];
+                    ws += nb.w[q];
+                }
+            }
+            if ws > 0.0 {
+                *rw = s / ws;
+            }
+        });
+        for w in nf..self.len() {
+            let r = self.rest_density[w];
+            self.mass[w] = r * dx * dx;
+            self.density[w] = r;
+            self.kernel_density[w] = r;
+        }
     }
 }
 
@@ -140,9 +214,9 @@ fn region_contains(r: &Region, p: Vec2) -> bool {
     }
 }
 
-/// Kernel sum of a full square lattice of spacing dx (including the particle itself), times the
-/// particle mass, i.e. the density a particle deep inside the fluid sees [kg/m^3].
-pub fn lattice_density(kernel: &Kernel, dx: f64, mass: f64) -> f64 {
+/// Kernel sum of a full square lattice of spacing dx (including the particle itself) [1/m^2]:
+/// times the particle mass, the density a particle deep inside the fluid sees.
+pub fn lattice_kernel_sum(kernel: &Kernel, dx: f64) -> f64 {
     let n = (kernel.support() / dx).ceil() as i64 + 1;
     let mut s = 0.0;
     for j in -n..=n {
@@ -150,5 +224,5 @@ pub fn lattice_density(kernel: &Kernel, dx: f64, mass: f64) -> f64 {
             s += kernel.w(((i * i + j * j) as f64).sqrt() * dx);
         }
     }
-    mass * s
+    s
 }

@@ -35,6 +35,16 @@ pub struct RunOptions {
     pub quiet: bool,
 }
 
+/// One phase in `summary.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct PhaseSummary {
+    pub name: String,
+    /// [kg/m^3]
+    pub density_kg_m3: f64,
+    pub particles: usize,
+    pub mass_kg_per_m: f64,
+}
+
 /// `summary.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -77,6 +87,9 @@ pub struct Summary {
     pub mass_initial_kg_per_m: f64,
     pub mass_final_kg_per_m: f64,
     pub mass_drift: f64,
+    /// Each phase of a multi-phase scene at the end of the run (empty for one phase).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phases: Vec<PhaseSummary>,
     /// Fluid particles outside the walls' extent when the run stopped (0 for a completed run).
     pub particles_lost: usize,
     pub wall_corrections: u64,
@@ -181,6 +194,14 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
             sim.time,
             diagnostics::front_position(&sim.particles, &sim.nb_star, dx),
         ]);
+        if sim.particles.is_multiphase() {
+            let mut row = vec![sim.time];
+            for k in 0..sim.particles.n_phases {
+                let e = diagnostics::phase_extent(&sim.particles, &sim.nb_star, k as u8, dx);
+                row.extend([e.x_min_m, e.x_max_m, e.y_max_m, e.thickness_m]);
+            }
+            st.phase_rows.push(row);
+        }
         st.density_error_rows.push(vec![
             sim.time,
             e_in,
@@ -363,6 +384,16 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
         record(&sim, &mut st);
     }
     output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &st.front_rows)?;
+    if sim.particles.is_multiphase() {
+        let mut header = vec!["t_s".to_string()];
+        for m in sim.scene.materials() {
+            for q in ["x_min_m", "x_max_m", "y_max_m", "thickness_m"] {
+                header.push(format!("{}_{q}", m.name));
+            }
+        }
+        let header: Vec<&str> = header.iter().map(String::as_str).collect();
+        output::write_csv(&out.join("phases.csv"), &header, &st.phase_rows)?;
+    }
     output::write_csv(
         &out.join("steps.csv"),
         &[
@@ -421,7 +452,7 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
             Some(_) => "explicit",
         }
         .into(),
-        max_viscosity_pa_s: nu_seen * sim.particles.rho0,
+        max_viscosity_pa_s: nu_seen * sim.particles.min_rest_density(),
         explicit_viscous_dt_limit_s: sim.viscous.as_ref().map(|_| {
             let number = match sim.scene.numerics.time_step {
                 crate::scene::TimeStep::Adaptive { viscous_number, .. } => viscous_number,
@@ -437,6 +468,25 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
         mass_initial_kg_per_m: mass0,
         mass_final_kg_per_m: sim.particles.fluid_mass(),
         mass_drift: (sim.particles.fluid_mass() - mass0) / mass0,
+        phases: if sim.particles.is_multiphase() {
+            let masses = sim.particles.phase_masses();
+            sim.scene
+                .materials()
+                .iter()
+                .enumerate()
+                .map(|(k, m)| PhaseSummary {
+                    name: m.name.to_string(),
+                    density_kg_m3: m.density_kg_m3,
+                    particles: sim.particles.phase[..sim.particles.n_fluid]
+                        .iter()
+                        .filter(|&&q| q as usize == k)
+                        .count(),
+                    mass_kg_per_m: masses[k],
+                })
+                .collect()
+        } else {
+            Vec::new()
+        },
         // a run stops at the first escape, so only a failed run can have lost particles
         particles_lost: match &error {
             Some(SimError::Escaped { count, .. }) => *count,

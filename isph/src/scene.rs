@@ -46,6 +46,10 @@ pub struct Scene {
     pub gravity_m_s2: [f64; 2],
     pub numerics: Numerics,
     pub fluid: Fluid,
+    /// Further fluids of a multi-phase scene (issue 8): a particle inside a phase's regions
+    /// belongs to that phase (the last listed wins) instead of to `fluid`, which is phase 0.
+    #[serde(default)]
+    pub phases: Vec<Phase>,
     /// Solid walls as polylines.
     #[serde(default)]
     pub walls: Vec<Wall>,
@@ -353,6 +357,9 @@ impl Default for FreeSurfaceSettings {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Fluid {
+    /// Name of this phase in outputs; default "fluid".
+    #[serde(default = "default_fluid_name")]
+    pub name: String,
     /// Reference density rho_0 [kg/m^3].
     pub density_kg_m3: f64,
     pub rheology: Rheology,
@@ -361,6 +368,35 @@ pub struct Fluid {
     pub viscous_operator: ViscousOperator,
     /// Where the fluid is at t = 0; particles fill the union of the regions.
     pub regions: Vec<Region>,
+}
+
+fn default_fluid_name() -> String {
+    "fluid".into()
+}
+
+/// A further fluid of a multi-phase scene, with its own density and rheology.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Phase {
+    pub name: String,
+    /// Reference density rho_0 [kg/m^3].
+    pub density_kg_m3: f64,
+    pub rheology: Rheology,
+    /// Where this phase is at t = 0 (it replaces `fluid` where the two overlap).
+    pub regions: Vec<Region>,
+}
+
+/// Most phases a scene may have, `fluid` included.
+pub const MAX_PHASES: usize = 8;
+
+/// One fluid of a scene as the solver sees it: phase 0 is `fluid`, then `phases` in order.
+#[derive(Debug, Clone, Copy)]
+pub struct Material<'a> {
+    pub name: &'a str,
+    /// Reference density rho_0 [kg/m^3].
+    pub density_kg_m3: f64,
+    pub rheology: &'a Rheology,
+    pub regions: &'a [Region],
 }
 
 /// Constitutive law of the fluid.
@@ -595,13 +631,38 @@ impl Scene {
     }
 
     /// The viscous time integration after resolving `auto`; Explicit for an inviscid fluid.
+    /// With several phases: explicit only if every phase is inviscid or not stiff.
     pub fn viscosity_mode(&self) -> ViscosityMode {
-        match (self.numerics.viscosity.mode, self.fluid.rheology.law()) {
-            (_, None) => ViscosityMode::Explicit,
-            (ViscosityMode::Auto, Some(law)) if law.is_stiff() => ViscosityMode::Implicit,
-            (ViscosityMode::Auto, Some(_)) => ViscosityMode::Explicit,
-            (m, _) => m,
+        let laws: Vec<_> = self.materials().iter().filter_map(|m| m.rheology.law()).collect();
+        match self.numerics.viscosity.mode {
+            _ if laws.is_empty() => ViscosityMode::Explicit,
+            ViscosityMode::Auto if laws.iter().any(|l| l.is_stiff()) => ViscosityMode::Implicit,
+            ViscosityMode::Auto => ViscosityMode::Explicit,
+            m => m,
         }
+    }
+
+    /// The fluids of the scene: `fluid` (phase 0), then `phases`.
+    pub fn materials(&self) -> Vec<Material<'_>> {
+        let first = Material {
+            name: &self.fluid.name,
+            density_kg_m3: self.fluid.density_kg_m3,
+            rheology: &self.fluid.rheology,
+            regions: &self.fluid.regions,
+        };
+        std::iter::once(first)
+            .chain(self.phases.iter().map(|p| Material {
+                name: &p.name,
+                density_kg_m3: p.density_kg_m3,
+                rheology: &p.rheology,
+                regions: &p.regions,
+            }))
+            .collect()
+    }
+
+    /// True when some phase has a viscous law.
+    pub fn is_viscous(&self) -> bool {
+        self.materials().iter().any(|m| m.rheology.law().is_some())
     }
 
     /// Smoothing length h [m].
@@ -687,14 +748,6 @@ impl Scene {
         if let Some(d) = n.free_surface.position_divergence_min {
             in_range("numerics.free_surface.position_divergence_min", d, 0.5, 2.0)?;
         }
-        finite_pos("fluid.density_kg_m3", self.fluid.density_kg_m3)?;
-        if self.fluid.density_kg_m3 > 1e5 {
-            return Err(invalid(
-                "fluid.density_kg_m3",
-                self.fluid.density_kg_m3,
-                "at most 1e5 kg/m^3",
-            ));
-        }
         let nonneg = |field: &str, v: f64| -> Result<(), SceneError> {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
@@ -702,63 +755,103 @@ impl Scene {
                 Err(invalid(field, v, "a finite number >= 0"))
             }
         };
-        let check_reg = |r: &Regularisation| -> Result<(), SceneError> {
+        let check_reg = |pre: &str, r: &Regularisation| -> Result<(), SceneError> {
             match *r {
                 Regularisation::Papanastasiou { m_s } => {
-                    finite_pos("fluid.rheology.regularisation.m_s", m_s)?;
+                    finite_pos(&format!("{pre}.rheology.regularisation.m_s"), m_s)?;
                     if m_s > 1e8 {
-                        return Err(invalid("fluid.rheology.regularisation.m_s", m_s, "at most 1e8 s"));
+                        return Err(invalid(
+                            &format!("{pre}.rheology.regularisation.m_s"),
+                            m_s,
+                            "at most 1e8 s",
+                        ));
                     }
                 }
                 Regularisation::BiViscosity { ratio } => {
                     if !(ratio.is_finite() && ratio > 1.0) {
                         return Err(invalid(
-                            "fluid.rheology.regularisation.ratio",
+                            &format!("{pre}.rheology.regularisation.ratio"),
                             ratio,
                             "a finite number > 1",
                         ));
                     }
                 }
-                Regularisation::Cap { max_viscosity_pa_s } => {
-                    finite_pos("fluid.rheology.regularisation.max_viscosity_pa_s", max_viscosity_pa_s)?
-                }
+                Regularisation::Cap { max_viscosity_pa_s } => finite_pos(
+                    &format!("{pre}.rheology.regularisation.max_viscosity_pa_s"),
+                    max_viscosity_pa_s,
+                )?,
             }
             Ok(())
         };
-        let check_index = |n: f64| in_range("fluid.rheology.index", n, 0.05, 2.0);
-        match &self.fluid.rheology {
-            Rheology::Inviscid => {}
-            Rheology::Newtonian { viscosity_pa_s } => {
-                finite_pos("fluid.rheology.viscosity_pa_s", *viscosity_pa_s)?;
+        let check_index = |pre: &str, n: f64| in_range(&format!("{pre}.rheology.index"), n, 0.05, 2.0);
+        if self.phases.len() + 1 > MAX_PHASES {
+            return Err(invalid(
+                "phases",
+                self.phases.len(),
+                &format!("at most {} further phases", MAX_PHASES - 1),
+            ));
+        }
+        for (k, mat) in self.materials().iter().enumerate() {
+            let pre = if k == 0 {
+                "fluid".to_string()
+            } else {
+                format!("phases[{}]", k - 1)
+            };
+            if mat.name.trim().is_empty() {
+                return Err(invalid(&format!("{pre}.name"), "\"\"", "a non-empty string"));
             }
-            Rheology::PowerLaw {
-                consistency_pa_sn,
-                index,
-                regularisation,
-            } => {
-                finite_pos("fluid.rheology.consistency_pa_sn", *consistency_pa_sn)?;
-                check_index(*index)?;
-                check_reg(regularisation)?;
+            if self.materials()[..k].iter().any(|o| o.name == mat.name) {
+                return Err(invalid(
+                    &format!("{pre}.name"),
+                    format!("{:?}", mat.name),
+                    "a name no other phase has",
+                ));
             }
-            Rheology::Bingham {
-                yield_stress_pa,
-                plastic_viscosity_pa_s,
-                regularisation,
-            } => {
-                nonneg("fluid.rheology.yield_stress_pa", *yield_stress_pa)?;
-                finite_pos("fluid.rheology.plastic_viscosity_pa_s", *plastic_viscosity_pa_s)?;
-                check_reg(regularisation)?;
+            finite_pos(&format!("{pre}.density_kg_m3"), mat.density_kg_m3)?;
+            if mat.density_kg_m3 > 1e5 {
+                return Err(invalid(
+                    &format!("{pre}.density_kg_m3"),
+                    mat.density_kg_m3,
+                    "at most 1e5 kg/m^3",
+                ));
             }
-            Rheology::HerschelBulkley {
-                yield_stress_pa,
-                consistency_pa_sn,
-                index,
-                regularisation,
-            } => {
-                nonneg("fluid.rheology.yield_stress_pa", *yield_stress_pa)?;
-                finite_pos("fluid.rheology.consistency_pa_sn", *consistency_pa_sn)?;
-                check_index(*index)?;
-                check_reg(regularisation)?;
+            match mat.rheology {
+                Rheology::Inviscid => {}
+                Rheology::Newtonian { viscosity_pa_s } => {
+                    finite_pos(&format!("{pre}.rheology.viscosity_pa_s"), *viscosity_pa_s)?;
+                }
+                Rheology::PowerLaw {
+                    consistency_pa_sn,
+                    index,
+                    regularisation,
+                } => {
+                    finite_pos(&format!("{pre}.rheology.consistency_pa_sn"), *consistency_pa_sn)?;
+                    check_index(&pre, *index)?;
+                    check_reg(&pre, regularisation)?;
+                }
+                Rheology::Bingham {
+                    yield_stress_pa,
+                    plastic_viscosity_pa_s,
+                    regularisation,
+                } => {
+                    nonneg(&format!("{pre}.rheology.yield_stress_pa"), *yield_stress_pa)?;
+                    finite_pos(
+                        &format!("{pre}.rheology.plastic_viscosity_pa_s"),
+                        *plastic_viscosity_pa_s,
+                    )?;
+                    check_reg(&pre, regularisation)?;
+                }
+                Rheology::HerschelBulkley {
+                    yield_stress_pa,
+                    consistency_pa_sn,
+                    index,
+                    regularisation,
+                } => {
+                    nonneg(&format!("{pre}.rheology.yield_stress_pa"), *yield_stress_pa)?;
+                    finite_pos(&format!("{pre}.rheology.consistency_pa_sn"), *consistency_pa_sn)?;
+                    check_index(&pre, *index)?;
+                    check_reg(&pre, regularisation)?;
+                }
             }
         }
         check_solver("numerics.viscosity", n.viscosity.tolerance, n.viscosity.max_iterations)?;
@@ -771,56 +864,63 @@ impl Scene {
         }
         if let Some(Turbulence::Smagorinsky { constant, .. }) = &self.turbulence {
             in_range("turbulence.constant", *constant, 0.0, 0.5)?;
-            if self.fluid.rheology.law().is_none() {
+            if self.materials().iter().any(|m| m.rheology.law().is_none()) {
                 return Err(invalid(
                     "turbulence",
                     "smagorinsky",
-                    "a viscous fluid (fluid.rheology other than \"inviscid\"): y+ needs a molecular viscosity",
+                    "viscous fluids only (fluid.rheology and every phases[k].rheology other than \"inviscid\"): y+ needs a molecular viscosity",
                 ));
             }
         }
-        if self.fluid.regions.is_empty() {
-            return Err(invalid("fluid.regions", "[]", "at least one region"));
-        }
-        for (k, r) in self.fluid.regions.iter().enumerate() {
-            let f = format!("fluid.regions[{k}]");
-            match r {
-                Region::Rectangle {
-                    x_min_m,
-                    x_max_m,
-                    y_min_m,
-                    y_max_m,
-                } => {
-                    for (name, v) in [
-                        ("x_min_m", x_min_m),
-                        ("x_max_m", x_max_m),
-                        ("y_min_m", y_min_m),
-                        ("y_max_m", y_max_m),
-                    ] {
-                        if !(v.is_finite() && v.abs() <= MAX_COORDINATE_M) {
+        for (m, mat) in self.materials().iter().enumerate() {
+            let pre = if m == 0 {
+                "fluid".to_string()
+            } else {
+                format!("phases[{}]", m - 1)
+            };
+            if mat.regions.is_empty() {
+                return Err(invalid(&format!("{pre}.regions"), "[]", "at least one region"));
+            }
+            for (k, r) in mat.regions.iter().enumerate() {
+                let f = format!("{pre}.regions[{k}]");
+                match r {
+                    Region::Rectangle {
+                        x_min_m,
+                        x_max_m,
+                        y_min_m,
+                        y_max_m,
+                    } => {
+                        for (name, v) in [
+                            ("x_min_m", x_min_m),
+                            ("x_max_m", x_max_m),
+                            ("y_min_m", y_min_m),
+                            ("y_max_m", y_max_m),
+                        ] {
+                            if !(v.is_finite() && v.abs() <= MAX_COORDINATE_M) {
+                                return Err(invalid(
+                                    &format!("{f}.{name}"),
+                                    v,
+                                    &format!("a finite coordinate within +-{MAX_COORDINATE_M:e} m"),
+                                ));
+                            }
+                        }
+                        if x_max_m - x_min_m < n.dx_m {
                             return Err(invalid(
-                                &format!("{f}.{name}"),
-                                v,
-                                &format!("a finite coordinate within +-{MAX_COORDINATE_M:e} m"),
+                                &format!("{f}.x_max_m"),
+                                x_max_m,
+                                &format!("at least x_min_m + dx_m = {}", x_min_m + n.dx_m),
+                            ));
+                        }
+                        if y_max_m - y_min_m < n.dx_m {
+                            return Err(invalid(
+                                &format!("{f}.y_max_m"),
+                                y_max_m,
+                                &format!("at least y_min_m + dx_m = {}", y_min_m + n.dx_m),
                             ));
                         }
                     }
-                    if x_max_m - x_min_m < n.dx_m {
-                        return Err(invalid(
-                            &format!("{f}.x_max_m"),
-                            x_max_m,
-                            &format!("at least x_min_m + dx_m = {}", x_min_m + n.dx_m),
-                        ));
-                    }
-                    if y_max_m - y_min_m < n.dx_m {
-                        return Err(invalid(
-                            &format!("{f}.y_max_m"),
-                            y_max_m,
-                            &format!("at least y_min_m + dx_m = {}", y_min_m + n.dx_m),
-                        ));
-                    }
+                    Region::Polygon { points_m } => check_points(&format!("{f}.points_m"), points_m, 3)?,
                 }
-                Region::Polygon { points_m } => check_points(&format!("{f}.points_m"), points_m, 3)?,
             }
         }
         for (k, w) in self.walls.iter().enumerate() {
@@ -955,9 +1055,9 @@ impl Scene {
         let dx = self.numerics.dx_m;
         let support = 2.0 * self.h();
         let fluid_area: f64 = self
-            .fluid
-            .regions
+            .materials()
             .iter()
+            .flat_map(|m| m.regions.iter())
             .map(crate::particles::region_bbox)
             .map(|(lo, hi)| (hi.x - lo.x) * (hi.y - lo.y))
             .sum();
@@ -978,7 +1078,22 @@ impl Scene {
     fn check_extent(&self) -> Result<(), SceneError> {
         let dx = self.numerics.dx_m;
         let support = 2.0 * self.h();
-        let boxes: Vec<_> = self.fluid.regions.iter().map(crate::particles::region_bbox).collect();
+        let boxes: Vec<(String, _)> = self
+            .materials()
+            .iter()
+            .enumerate()
+            .flat_map(|(m, mat)| {
+                let pre = if m == 0 {
+                    "fluid".to_string()
+                } else {
+                    format!("phases[{}]", m - 1)
+                };
+                mat.regions
+                    .iter()
+                    .enumerate()
+                    .map(move |(k, r)| (format!("{pre}.regions[{k}]"), crate::particles::region_bbox(r)))
+            })
+            .collect();
         let (estimate, fluid_area, wall_length) = self.estimated_particles();
         // an infinite or NaN estimate is refused too
         if !estimate.is_finite() || estimate > MAX_PARTICLES {
@@ -1004,12 +1119,11 @@ impl Scene {
                 }
             }
         }
-        for (k, (a, b)) in boxes.iter().enumerate() {
-            let f = format!("fluid.regions[{k}]");
+        for (f, (a, b)) in &boxes {
             let within_x = self.periodic.is_some() || (a.x >= lo[0] - pad && b.x <= hi[0] + pad);
             if !within_x {
                 return Err(invalid(
-                    &f,
+                    f,
                     format!("x from {} to {} m", a.x, b.x),
                     &format!(
                         "fluid within the walls: x in [{}, {}] m (the walls' extent plus their thickness)",
@@ -1020,7 +1134,7 @@ impl Scene {
             }
             if a.y < lo[1] - pad {
                 return Err(invalid(
-                    &f,
+                    f,
                     format!("y from {} m", a.y),
                     &format!("fluid above the lowest wall: y >= {} m", lo[1] - pad),
                 ));

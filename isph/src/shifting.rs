@@ -27,7 +27,6 @@ pub fn shifts(
     coefficient: f64,
     max_shift: f64,
 ) -> Vec<Vec2> {
-    let m = p.mass;
     let w_dx = kernel.w(dx);
     (0..p.n_fluid)
         .into_par_iter()
@@ -37,7 +36,7 @@ pub fn shifts(
                 let j = nb.j[q] as usize;
                 let ratio = nb.w[q] / w_dx;
                 let corr = 1.0 + 0.2 * ratio.powi(4);
-                grad_c += nb.rij[q] * (m / p.density[j] * corr * nb.f[q]);
+                grad_c += nb.rij[q] * (p.mass[j] / p.density[j] * corr * nb.f[q]);
             }
             let d = coefficient * kernel.h * p.vel[i].norm() * dt;
             let mut s = -grad_c * d;

@@ -17,7 +17,7 @@ use crate::geometry::Vec2;
 use crate::kernel::Kernel;
 use crate::krylov::SolveReport;
 use crate::neighbours::{self, Neighbours, PeriodicX};
-use crate::particles::{lattice_density, Particles};
+use crate::particles::{lattice_kernel_sum, Particles};
 use crate::pressure::{self, ProjectionReport};
 use crate::scene::{Scene, SurfacePressure, WallSlip};
 use crate::shifting;
@@ -120,8 +120,8 @@ pub struct Simulation {
     pub walls: Walls,
     pub particles: Particles,
     pub periodic: Option<PeriodicX>,
-    /// Kernel sum of a full lattice times the mass [kg/m^3].
-    pub rho_lattice: f64,
+    /// Kernel sum of a full lattice [1/m^2].
+    pub lattice_sum: f64,
     pub gravity: Vec2,
     pub time: f64,
     pub steps: u64,
@@ -188,7 +188,7 @@ impl Simulation {
             });
         }
         let kernel = Kernel::new(scene.numerics.kernel, scene.h());
-        let rho_lattice = lattice_density(&kernel, scene.numerics.dx_m, particles.mass);
+        let lattice_sum = lattice_kernel_sum(&kernel, scene.numerics.dx_m);
         let periodic = scene.periodic.as_ref().map(|p| PeriodicX {
             x_min: p.x_min_m,
             x_max: p.x_max_m,
@@ -208,20 +208,21 @@ impl Simulation {
         let g = Vec2::new(scene.gravity_m_s2[0], scene.gravity_m_s2[1]);
         let surface = match scene.numerics.free_surface.pressure_condition {
             SurfacePressure::Dirichlet => pressure::poisson::Surface::Dirichlet,
-            SurfacePressure::GhostAir => pressure::poisson::Surface::GhostAir {
-                full: pressure::poisson::full_lattice_coefficient(
-                    &kernel,
-                    scene.numerics.dx_m,
-                    particles.mass,
-                    particles.rho0,
-                    scene.numerics.pressure.eta_over_h * kernel.h,
-                ),
-            },
+            SurfacePressure::GhostAir => {
+                let mut full = [0.0; crate::scene::MAX_PHASES];
+                let dx = scene.numerics.dx_m;
+                for (k, m) in scene.materials().iter().enumerate() {
+                    let rho = m.density_kg_m3;
+                    let eta = scene.numerics.pressure.eta_over_h * kernel.h;
+                    full[k] = pressure::poisson::full_lattice_coefficient(&kernel, dx, rho * dx * dx, rho, eta);
+                }
+                pressure::poisson::Surface::GhostAir { full }
+            }
         };
         let viscous = ViscousModel::from_scene(&scene, kernel.h);
         let last_nu_max = viscous
             .as_ref()
-            .map_or(0.0, |v| v.law.rest_viscosity() / particles.rho0);
+            .map_or(0.0, |v| v.max_rest_viscosity() / particles.min_rest_density());
         let mut sim = Self {
             viscous,
             last_nu_max,
@@ -229,7 +230,7 @@ impl Simulation {
             kernel,
             walls,
             periodic,
-            rho_lattice,
+            lattice_sum,
             gravity: g,
             time: 0.0,
             steps: 0,
@@ -246,7 +247,8 @@ impl Simulation {
             fault: None,
         };
         let nb = sim.build_neighbours(&sim.particles.pos);
-        pressure::kernel_density(&mut sim.particles, &nb, sim.kernel.w(0.0), sim.rho_lattice);
+        sim.particles.update_wall_density(&nb, sim.scene.numerics.dx_m);
+        pressure::kernel_density(&mut sim.particles, &nb, sim.kernel.w(0.0), sim.lattice_sum);
         pressure::detect_free_surface(&mut sim.particles, &nb, &sim.scene.numerics.free_surface);
         sim.nb_star = nb;
         Ok(sim)
@@ -356,7 +358,7 @@ impl Simulation {
             (Some(model), Some(nb)) => {
                 let st = model.step(&self.particles, nb, &self.walls, &self.wall_free_slip, g, dt);
                 self.times.viscous_solve_s += st.solve_s;
-                let nu = st.fields.max_fluid_viscosity() / self.particles.rho0;
+                let nu = st.fields.max_fluid_viscosity() / self.particles.min_rest_density();
                 (st.vstar, st.solve, nu)
             }
             _ => {
@@ -407,7 +409,8 @@ impl Simulation {
         self.times.neighbours_s += t.elapsed().as_secs_f64();
         let t = Instant::now();
         let pos_t = std::mem::replace(&mut self.particles.pos, rstar);
-        pressure::kernel_density(&mut self.particles, &nb, self.kernel.w(0.0), self.rho_lattice);
+        self.particles.update_wall_density(&nb, self.scene.numerics.dx_m);
+        pressure::kernel_density(&mut self.particles, &nb, self.kernel.w(0.0), self.lattice_sum);
         pressure::detect_free_surface(&mut self.particles, &nb, &self.scene.numerics.free_surface);
         self.times.density_and_surface_s += t.elapsed().as_secs_f64();
 

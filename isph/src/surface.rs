@@ -43,9 +43,9 @@ pub fn isolines(
     let nx = ((hi.x - lo.x) / s).ceil() as usize + 1;
     let ny = ((hi.y - lo.y) / s).ceil() as usize + 1;
     let mut c = vec![0.0; nx * ny];
-    let vol = p.mass / p.rho0;
     let reach = (support / s).ceil() as i64;
-    for q in &p.pos {
+    for (k, q) in p.pos.iter().enumerate() {
+        let vol = p.mass[k] / p.rest_density[k];
         if q.x < lo.x - support || q.x > hi.x + support || q.y < lo.y - support || q.y > hi.y + support {
             continue;
         }

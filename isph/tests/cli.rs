@@ -331,6 +331,18 @@ fn malformed_scenes_are_refused_naming_the_field_the_value_and_what_is_allowed()
             &["no fluid particle", "inside walls"],
         ),
         (
+            "a phase with a bad density",
+            "[[walls]]",
+            "[[phases]]\nname = \"mud\"\ndensity_kg_m3 = -5.0\nrheology = { model = \"inviscid\" }\nregions = [{ shape = \"rectangle\", x_min_m = 0.0, x_max_m = 0.1, y_min_m = 0.0, y_max_m = 0.05 }]\n[[walls]]",
+            &["phases[0].density_kg_m3", "-5", "> 0"],
+        ),
+        (
+            "two phases of one name",
+            "[[walls]]",
+            "[[phases]]\nname = \"fluid\"\ndensity_kg_m3 = 1500.0\nrheology = { model = \"inviscid\" }\nregions = [{ shape = \"rectangle\", x_min_m = 0.0, x_max_m = 0.1, y_min_m = 0.0, y_max_m = 0.05 }]\n[[walls]]",
+            &["phases[0].name", "\"fluid\"", "no other phase"],
+        ),
+        (
             "fluid outside the walls",
             "x_min_m = 0.0, x_max_m = 0.1, y_min_m = 0.0, y_max_m = 0.1",
             "x_min_m = 0.0, x_max_m = 0.6, y_min_m = 0.0, y_max_m = 0.1",

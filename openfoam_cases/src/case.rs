@@ -33,6 +33,17 @@ pub struct CaseInfo {
 /// decomposed for `np` processes when `np` > 1.
 pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<CaseInfo, CaseError> {
     let vof = scene.vof.as_ref().ok_or_else(|| CaseError::NoVof(scene.name.clone()))?;
+    if !scene.phases.is_empty() {
+        // a two-fluid VOF case (mud + air) cannot hold a third phase; multiphaseInterFoam is
+        // the way (issue 8), not written yet
+        return Err(CaseError::Unsupported {
+            field: "phases".into(),
+            why: format!(
+                "{} further phase(s): only single-fluid scenes (fluid + air) have a VOF case so far",
+                scene.phases.len()
+            ),
+        });
+    }
     // the range of vof.cell_m; it also keeps the cell counts far from overflow
     if !(1e-5..=1.0).contains(&cell) {
         return Err(CaseError::Unsupported {

@@ -30,15 +30,20 @@ pub struct ProjectionReport {
 
 /// Kernel-sum density (Eq. 11, with the paper's stray dx' removed), including wall particles,
 /// scaled by rho_0 / rho_lattice so that a full lattice gives exactly rho_0. Walls keep rho_0.
-pub fn kernel_density(p: &mut Particles, nb: &Neighbours, w0: f64, rho_lattice: f64) {
-    let scale = p.rho0 / rho_lattice;
-    let m = p.mass;
+///
+/// With several phases the sum is the particle's own mass times the number density,
+/// rho_i = m_i sum_j W_ij (Hu & Adams 2006), so that a light particle next to a heavy one is not
+/// taken as compressed: the density stays sharp across the interface. `lattice_sum` is
+/// sum_j W_ij over a full lattice (the particle itself included).
+pub fn kernel_density(p: &mut Particles, nb: &Neighbours, w0: f64, lattice_sum: f64) {
+    let (mass, rest) = (&p.mass, &p.rest_density);
     p.kernel_density[..p.n_fluid]
         .par_iter_mut()
         .enumerate()
         .for_each(|(i, d)| {
             let s: f64 = w0 + nb.w[nb.range(i)].iter().sum::<f64>();
-            *d = m * s * scale;
+            let m = mass[i];
+            *d = m * s * (rest[i] / (m * lattice_sum));
         });
 }
 
@@ -46,27 +51,28 @@ pub fn kernel_density(p: &mut Particles, nb: &Neighbours, w0: f64, rho_lattice: 
 /// 2003), and, if configured, whose position divergence is below its threshold (Lee et al. 2008).
 /// Returns the number of free-surface particles.
 pub fn detect_free_surface(p: &mut Particles, nb: &Neighbours, fs: &FreeSurfaceSettings) -> usize {
-    let rho0 = p.rho0;
-    let m = p.mass;
     let nf = p.n_fluid;
-    let (flags, dens) = (&mut p.free_surface, &p.kernel_density);
+    let (flags, dens, rest, mass) = (&mut p.free_surface, &p.kernel_density, &p.rest_density, &p.mass);
     flags[..nf].par_iter_mut().enumerate().for_each(|(i, f)| {
-        let mut surface = dens[i] < fs.density_ratio * rho0;
+        let mut surface = dens[i] < fs.density_ratio * rest[i];
         if let Some(dmin) = fs.position_divergence_min {
             if !surface {
                 // div r = -sum_j V_j r_ij . grad_i W_ij
                 let divr: f64 = nb
                     .range(i)
-                    .map(|q| -m / dens[nb.j[q] as usize] * nb.f[q] * nb.rij[q].norm_squared())
+                    .map(|q| {
+                        let j = nb.j[q] as usize;
+                        -mass[j] / dens[j] * nb.f[q] * nb.rij[q].norm_squared()
+                    })
                     .sum();
                 surface = divr < dmin;
             }
         }
         *f = surface;
     });
-    let (flags, kd) = (&p.free_surface, &p.kernel_density);
+    let (flags, kd, rest) = (&p.free_surface, &p.kernel_density, &p.rest_density);
     p.density[..nf].par_iter_mut().enumerate().for_each(|(i, d)| {
-        *d = if flags[i] { rho0 } else { kd[i] };
+        *d = if flags[i] { rest[i] } else { kd[i] };
     });
     p.free_surface[..nf].iter().filter(|&&f| f).count()
 }
@@ -93,11 +99,11 @@ pub fn divergence_source(
     dt: f64,
     alpha: f64,
 ) -> Vec<f64> {
-    let m = p.mass;
     let nf = p.n_fluid;
     (0..nf)
         .into_par_iter()
         .map(|i| {
+            let (m, rho0) = (p.mass[i], p.rest_density[i]);
             let vi = vstar[i];
             let mut s = 0.0;
             for q in nb.range(i) {
@@ -109,7 +115,7 @@ pub fn divergence_source(
             let relax = if p.free_surface[i] {
                 0.0
             } else {
-                alpha * (p.rho0 - p.density[i]) / (p.rho0 * dt * dt)
+                alpha * (rho0 - p.density[i]) / (rho0 * dt * dt)
             };
             m * s / (p.density[i] * dt) + relax
         })
@@ -212,8 +218,21 @@ pub fn solve_pressure(
 ///   (1/rho grad P)_i = sum_j m_j (P_i / rho_i^2 + P_j / rho_j^2) grad_i W_ij,
 ///
 /// over fluid and wall neighbours (walls carry their extrapolated pressure).
+///
+/// With several phases Eq. (22) is not consistent at the interface: under a uniform pressure a
+/// light particle next to heavy ones feels a net force, because m_j / rho_i^2 weighs its heavy
+/// and light neighbours differently (measured: a two-layer tank at rest reached 9 % of
+/// sqrt(gH) in 2 s). There the pair force of Hu & Adams (2006, J. Comput. Phys. 213, Eq. 8) is
+/// used instead,
+///
+///   m_i a_i = -sum_j (V_i^2 + V_j^2) P_ij grad_i W_ij,  P_ij = (rho_j P_i + rho_i P_j) / (rho_i + rho_j),
+///
+/// with V = m / rho: antisymmetric (momentum-conserving), zero for a uniform pressure, continuous
+/// in P across a density jump; for one phase it is Eq. (22) exactly.
 pub fn pressure_acceleration(p: &Particles, nb: &Neighbours) -> Vec<Vec2> {
-    let m = p.mass;
+    if p.is_multiphase() {
+        return pressure_acceleration_multiphase(p, nb);
+    }
     (0..p.n_fluid)
         .into_par_iter()
         .map(|i| {
@@ -223,9 +242,28 @@ pub fn pressure_acceleration(p: &Particles, nb: &Neighbours) -> Vec<Vec2> {
             for q in nb.range(i) {
                 let j = nb.j[q] as usize;
                 let rj = p.density[j];
-                a -= nb.rij[q] * (m * (ci + p.pressure[j] / (rj * rj)) * nb.f[q]);
+                a -= nb.rij[q] * (p.mass[j] * (ci + p.pressure[j] / (rj * rj)) * nb.f[q]);
             }
             a
+        })
+        .collect()
+}
+
+fn pressure_acceleration_multiphase(p: &Particles, nb: &Neighbours) -> Vec<Vec2> {
+    (0..p.n_fluid)
+        .into_par_iter()
+        .map(|i| {
+            let (pi, ri, mi) = (p.pressure[i], p.density[i], p.mass[i]);
+            let vi = mi / ri;
+            let mut f = Vec2::zeros();
+            for q in nb.range(i) {
+                let j = nb.j[q] as usize;
+                let (pj, rj) = (p.pressure[j], p.density[j]);
+                let vj = p.mass[j] / rj;
+                let pij = (rj * pi + ri * pj) / (ri + rj);
+                f -= nb.rij[q] * ((vi * vi + vj * vj) * pij * nb.f[q]);
+            }
+            f / mi
         })
         .collect()
 }

@@ -152,8 +152,8 @@ pub enum Surface {
     /// P = 0 on free-surface particles.
     Dirichlet,
     /// Free-surface particles add `full - sum_j c_ij` (ghost air at P = 0) to their diagonal,
-    /// `full` being sum_j c_ij over a full lattice.
-    GhostAir { full: f64 },
+    /// `full[k]` being sum_j c_ij over a full lattice of phase k.
+    GhostAir { full: [f64; crate::scene::MAX_PHASES] },
 }
 
 /// sum_j c_ij of Eq. (21) over a full square lattice at rho_0: what a particle deep in the fluid
@@ -187,7 +187,6 @@ pub fn assemble(
     let n = particle.len();
     let nf = p.n_fluid;
     let eta2 = eta * eta;
-    let m = p.mass;
     let chunks: Vec<ChunkRows> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
@@ -209,7 +208,10 @@ pub fn assemble(
                     let j = nb.j[q] as usize;
                     let r2 = nb.rij[q].norm_squared();
                     let rs = rho_i + p.density[j];
-                    // c_ij > 0: minus the coefficient of (P_i - P_j) in Eq. (21)
+                    // c_ij > 0: minus the coefficient of (P_i - P_j) in Eq. (21), with m_j
+                    // replaced by the pair mean (m_i + m_j)/2: the same for one phase, and
+                    // symmetric across two (the flux then sees 4 V / (rho_i + rho_j))
+                    let m = 0.5 * (p.mass[i] + p.mass[j]);
                     let c_ij = -m * 8.0 / (rs * rs) * nb.f[q] * r2 / (r2 + eta2);
                     diag += c_ij;
                     if j < nf {
@@ -231,7 +233,7 @@ pub fn assemble(
                 }
                 if let Surface::GhostAir { full } = surface {
                     if p.free_surface[i] {
-                        diag += AIR_FACTOR * (full - diag).max(0.0);
+                        diag += AIR_FACTOR * (full[p.phase[i] as usize] - diag).max(0.0);
                     }
                 }
                 entries.push((r, diag));

@@ -42,8 +42,9 @@ pub fn assemble(
     start: &[Vec2],
 ) -> ViscousSystem {
     let nf = p.n_fluid;
-    let m = p.mass;
     let eta2 = eta * eta;
+    let multiphase = p.is_multiphase();
+    let m_ref = p.mass[0];
     let chunks: Vec<(RowChunk, Vec<Vec2>)> = (0..nf.div_ceil(CHUNK))
         .into_par_iter()
         .map(|c| {
@@ -62,7 +63,8 @@ pub fn assemble(
                     let j = nb.j[q] as usize;
                     let r2 = nb.rij[q].norm_squared();
                     // c_ij >= 0 (f = (dW/dr)/r <= 0)
-                    let c_ij = -m * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
+                    let c_ij =
+                        -p.mass[j] * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
                     let a = dt * c_ij;
                     diag += a;
                     if j < nf {
@@ -70,6 +72,14 @@ pub fn assemble(
                     } else {
                         b += v[j] * a;
                     }
+                }
+                if multiphase {
+                    // row i times m_i / m_ref makes the matrix symmetric across phases of
+                    // different particle mass (m_i c_ij = m_j c_ji), as CG needs
+                    let s = p.mass[i] / m_ref;
+                    entries.iter_mut().for_each(|e| e.1 *= s);
+                    diag *= s;
+                    b *= s;
                 }
                 entries.push((i, diag));
                 out.push_row(&mut entries);

@@ -31,7 +31,8 @@ use rayon::prelude::*;
 /// Everything the viscous stage needs, assembled from the scene's declared physics.
 #[derive(Debug, Clone)]
 pub struct ViscousModel {
-    pub law: Law,
+    /// The law of each phase (an inviscid phase of a viscous multi-phase scene: mu = 0).
+    pub laws: Vec<Law>,
     pub turbulence: Option<Smagorinsky>,
     pub operator: ViscousOperator,
     /// Backward Euler (true) or forward Euler.
@@ -90,7 +91,14 @@ pub struct ViscousStep {
 impl ViscousModel {
     /// The model of a viscous scene, None for an inviscid one.
     pub fn from_scene(scene: &Scene, h: f64) -> Option<Self> {
-        let law = scene.fluid.rheology.law()?;
+        if !scene.is_viscous() {
+            return None;
+        }
+        let laws = scene
+            .materials()
+            .iter()
+            .map(|m| m.rheology.law().unwrap_or(Law::Newtonian { mu_pa_s: 0.0 }))
+            .collect();
         let turbulence = scene.turbulence.as_ref().map(|t| match *t {
             Turbulence::Smagorinsky { constant, wall_damping } => Smagorinsky {
                 constant,
@@ -99,7 +107,7 @@ impl ViscousModel {
             },
         });
         Some(Self {
-            law,
+            laws,
             turbulence,
             operator: scene.fluid.viscous_operator,
             implicit: scene.viscosity_mode() == ViscosityMode::Implicit,
@@ -109,12 +117,21 @@ impl ViscousModel {
         })
     }
 
+    fn all_newtonian(&self) -> bool {
+        self.laws.iter().all(|l| matches!(l, Law::Newtonian { .. }))
+    }
+
+    /// Largest viscosity at rest over the phases [Pa s].
+    pub fn max_rest_viscosity(&self) -> f64 {
+        self.laws.iter().map(|l| l.rest_viscosity()).fold(0.0, f64::max)
+    }
+
     /// Which particles' velocity gradients the step needs: none for a Newtonian fluid without
     /// LES under the Morris operator (its viscosity is a constant), all for Eq. (23), else the fluid.
     fn gradient_rows(&self, p: &Particles) -> usize {
         match self.operator {
             ViscousOperator::StressDivergence => p.len(),
-            ViscousOperator::Morris if matches!(self.law, Law::Newtonian { .. }) && self.turbulence.is_none() => 0,
+            ViscousOperator::Morris if self.all_newtonian() && self.turbulence.is_none() => 0,
             ViscousOperator::Morris => p.n_fluid,
         }
     }
@@ -136,10 +153,15 @@ impl ViscousModel {
         } else {
             grads[..nf].par_iter().map(shear_rate).collect()
         };
+        let law = |i: usize| &self.laws[p.phase[i] as usize];
         let mu_app: Vec<f64> = if shear.is_empty() {
-            vec![self.law.rest_viscosity(); nf]
+            (0..nf).map(|i| law(i).rest_viscosity()).collect()
         } else {
-            shear.par_iter().map(|g| self.law.apparent_viscosity(*g)).collect()
+            shear
+                .par_iter()
+                .enumerate()
+                .map(|(i, g)| law(i).apparent_viscosity(*g))
+                .collect()
         };
         let mu_t = self.turbulence.map(|model| {
             let has_walls = !walls.shapes.is_empty();
@@ -193,7 +215,7 @@ impl ViscousModel {
     ) -> Vec<f64> {
         let nf = p.n_fluid;
         let mut out = vec![0.0; nb.start[nf]];
-        let newtonian = matches!(self.law, Law::Newtonian { .. });
+        let newtonian = self.all_newtonian();
         // rows of the neighbour list are contiguous, so the output splits row by row
         let mut rows: Vec<&mut [f64]> = Vec::with_capacity(nf);
         let mut rest = out.as_mut_slice();
@@ -211,7 +233,31 @@ impl ViscousModel {
                     let gj = (j < nf).then(|| &grads[j]);
                     let g = pair_gradient(&grads[i], gj, v[i], v[j], nb.rij[q]);
                     let eddy = mu_t.map_or(0.0, |t| 0.5 * (t[i] + if j < nf { t[j] } else { t[i] }));
-                    self.law.apparent_viscosity(shear_rate(&g)) + eddy
+                    let rate = shear_rate(&g);
+                    let (a, b) = (
+                        p.phase[i] as usize,
+                        if j < nf {
+                            p.phase[j] as usize
+                        } else {
+                            p.phase[i] as usize
+                        },
+                    );
+                    let mu = if a == b {
+                        self.laws[a].apparent_viscosity(rate)
+                    } else {
+                        // across an interface: the harmonic mean of the two laws at the pair's
+                        // rate, so the weaker fluid sets the shear stress there
+                        let (ma, mb) = (
+                            self.laws[a].apparent_viscosity(rate),
+                            self.laws[b].apparent_viscosity(rate),
+                        );
+                        if ma + mb > 0.0 {
+                            2.0 * ma * mb / (ma + mb)
+                        } else {
+                            0.0
+                        }
+                    };
+                    mu + eddy
                 };
             }
         });

@@ -49,7 +49,6 @@ pub fn viscous_velocities(p: &Particles, nb: &Neighbours, free_slip: &[bool]) ->
 /// Velocity gradient tensor G_ab = d v_a / d x_b, Eq. (24), of particles `0..rows`: `p.n_fluid`
 /// for the fluid, `p.len()` to include the walls (which only Eq. 23 needs).
 pub fn velocity_gradients(p: &Particles, nb: &Neighbours, v: &[Vec2], rows: usize) -> Vec<Matrix2<f64>> {
-    let m = p.mass;
     (0..rows)
         .into_par_iter()
         .map(|i| {
@@ -57,7 +56,7 @@ pub fn velocity_gradients(p: &Particles, nb: &Neighbours, v: &[Vec2], rows: usiz
             for q in nb.range(i) {
                 let j = nb.j[q] as usize;
                 let grad = nb.rij[q] * nb.f[q];
-                g += (v[j] - v[i]) * grad.transpose() * (m / p.density[j]);
+                g += (v[j] - v[i]) * grad.transpose() * (p.mass[j] / p.density[j]);
             }
             g
         })
@@ -74,7 +73,6 @@ pub fn shear_rate(g: &Matrix2<f64>) -> f64 {
 /// Viscous acceleration (1/rho) div tau of every fluid particle, Eq. (23), for the dynamic
 /// viscosity `mu[i]` [Pa s] of every particle (walls included).
 pub fn stress_divergence(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>], mu: &[f64]) -> Vec<Vec2> {
-    let m = p.mass;
     let tau: Vec<Matrix2<f64>> = grads
         .par_iter()
         .zip(mu.par_iter())
@@ -90,7 +88,7 @@ pub fn stress_divergence(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>],
                 let j = nb.j[q] as usize;
                 let rj = p.density[j];
                 let t = ti + tau[j] / (rj * rj);
-                a += t * (nb.rij[q] * (nb.f[q] * m));
+                a += t * (nb.rij[q] * (nb.f[q] * p.mass[j]));
             }
             a
         })
@@ -107,7 +105,6 @@ pub fn stress_divergence(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>],
 /// Eqs. (23)-(24) leaves alone (measured: a row-to-row oscillation of 12 % of u_max near the
 /// walls of start-up Poiseuille flow after 0.11 s with Eq. 23, none with this form).
 pub fn morris(p: &Particles, nb: &Neighbours, v: &[Vec2], pair_mu: &[f64], eta: f64) -> Vec<Vec2> {
-    let m = p.mass;
     let eta2 = eta * eta;
     (0..p.n_fluid)
         .into_par_iter()
@@ -116,7 +113,7 @@ pub fn morris(p: &Particles, nb: &Neighbours, v: &[Vec2], pair_mu: &[f64], eta: 
             for q in nb.range(i) {
                 let j = nb.j[q] as usize;
                 let r2 = nb.rij[q].norm_squared();
-                let c = m * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
+                let c = p.mass[j] * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
                 a += (v[i] - v[j]) * c;
             }
             a
