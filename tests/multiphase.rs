@@ -1,10 +1,10 @@
 //! Multi-phase ISPH (issue 8): several fluids in one scene, each with its own density and
 //! rheology (`[[phases]]` in a scene), against hydrostatics and on the small landslide.
 //!
-//! Scenes in `data/scenes/multiphase/`. The lock exchange (`lock_exchange.toml`) is a study, not a
-//! test: its fronts run at Froude 0.30-0.36 against the 0.5 of Benjamin's theory
-//! (docs/multiphase.md), which is the open part of the issue.
+//! Scenes in `data/scenes/multiphase/`; results and the study behind the numerics in
+//! docs/multiphase.md.
 
+use compare::multiphase::{line_fit, phase_series, slope};
 use e2e::{data, scratch};
 use isph::run::run_with;
 use isph::{Scene, Simulation};
@@ -34,11 +34,7 @@ fn fit(sim: &Simulation, lo: f64, hi: f64) -> (f64, f64) {
         .filter(|&i| p.pos[i].y > lo && p.pos[i].y < hi)
         .map(|i| (p.pos[i].y, p.pressure[i]))
         .collect();
-    let n = pts.len() as f64;
-    let (sy, sp) = pts.iter().fold((0.0, 0.0), |(a, b), (y, q)| (a + y, b + q));
-    let (syy, syp) = pts.iter().fold((0.0, 0.0), |(a, b), (y, q)| (a + y * y, b + y * q));
-    let a = (n * syp - sy * sp) / (n * syy - sy * sy);
-    (a, (sp - a * sy) / n)
+    line_fit(&pts)
 }
 
 /// Light (1,000 kg/m^3, 0.2 m) over heavy (ratio x 1,000 kg/m^3, 0.2 m) at rest for 1 s, at the
@@ -160,4 +156,36 @@ fn the_small_landslide_slides_under_water_and_raises_a_wave() {
         .map(|l| l.split(',').nth(3).unwrap().parse::<f64>().unwrap())
         .fold(0.0, f64::max);
     assert!(water_top > 0.4 + 0.5 * dx, "water surface never rose: {water_top}");
+}
+
+/// Slope of a column of a run's phases.csv against time over t in [t0, t1].
+fn front_speed(out: &std::path::Path, column: &str, t0: f64, t1: f64) -> f64 {
+    let d = compare::data::Dataset::read(&out.join("phases.csv")).unwrap();
+    slope(&phase_series(&d, column).unwrap(), t0, t1)
+}
+
+/// Full-depth lock exchange, density ratio 1.05 (Boussinesq): both fronts at a constant speed
+/// U = Fr sqrt(g' H), g' = g (rho_h - rho_l) / rho_h. Benjamin's (1968) energy-conserving theory
+/// gives Fr = 0.5; Shin, Dalziel & Linden (2004) measured 0.47-0.48. Measured here at H/20,
+/// fitted over t = 1-3 s: 0.435 (heavy) and 0.459 (light); at H/16 0.414 and 0.450, so the
+/// numbers rise towards the experiment with resolution. The band [0.40, 0.55] is 20 % below and
+/// 10 % above the theory: it holds what this resolution can reach and fails a front that is
+/// held back (the cubic spline gave 0.30 for the heavy front) or runs away.
+#[test]
+fn lock_exchange_fronts_run_at_the_benjamin_froude_number() {
+    let mut s = scene("lock_exchange.toml");
+    s.numerics.t_end_s = 3.0;
+    quiet_outputs(&mut s);
+    let (rho_l, rho_h) = (s.fluid.density_kg_m3, s.phases[0].density_kg_m3);
+    let u_ref = (9.81 * (rho_h - rho_l) / rho_h * 0.1f64).sqrt();
+    let before = Simulation::new(s.clone()).unwrap();
+    let out = scratch("lock_exchange");
+    let (sum, sim) = run_with(s, &out, true).unwrap();
+    assert_eq!(sum.status, "completed");
+    assert_eq!(counts(&sim), counts(&before));
+    let heavy = front_speed(&out, "heavy_x_max_m", 1.0, 3.0) / u_ref;
+    let light = -front_speed(&out, "light_x_min_m", 1.0, 3.0) / u_ref;
+    for (name, fr) in [("heavy", heavy), ("light", light)] {
+        assert!((0.40..=0.55).contains(&fr), "{name} front Froude number {fr}");
+    }
 }

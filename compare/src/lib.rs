@@ -16,6 +16,7 @@ pub mod fields;
 pub mod front;
 pub mod gate;
 pub mod mud;
+pub mod multiphase;
 pub mod plot;
 pub mod profile;
 pub mod reproduce;

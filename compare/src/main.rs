@@ -76,6 +76,17 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Runs the multi-phase scenes (data/scenes/multiphase/: lock exchange, landslide) and writes
+    /// <out>/multiphase.md with figures (about 10 minutes on 2 cores).
+    Multiphase {
+        #[arg(long, default_value = "runs/multiphase")]
+        out: PathBuf,
+        /// The data directory [default: the repository's data/].
+        #[arg(long)]
+        data: Option<PathBuf>,
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Runs the stability suite (data/scenes/stability/) and writes <out>/stability.md and .csv;
     /// exits non-zero if any criterion fails.
     Stability {
@@ -189,6 +200,23 @@ fn main() -> ExitCode {
                 Ok(s) => {
                     print!("{}", std::fs::read_to_string(&s.report).unwrap_or_default());
                     println!("report: {}", s.report.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
+        Command::Multiphase { out, data, quiet } => {
+            let opts = compare::multiphase::Options {
+                out,
+                data: compare::cases::data_dir(data.as_deref()),
+                quiet,
+            };
+            match compare::multiphase::run(&opts) {
+                Ok(r) => {
+                    print!("{}", std::fs::read_to_string(&r.markdown).unwrap_or_default());
                     ExitCode::SUCCESS
                 }
                 Err(e) => {
