@@ -4,7 +4,8 @@
 //! Scenes in `data/scenes/multiphase/`; results and the study behind the numerics in
 //! docs/multiphase.md.
 
-use compare::multiphase::{line_fit, phase_series, slope};
+use compare::line_fit;
+use compare::multiphase::{phase_series, slope};
 use e2e::{data, scratch};
 use isph::run::run_with;
 use isph::{Scene, Simulation};
@@ -19,12 +20,8 @@ fn quiet_outputs(s: &mut Scene) {
     s.output.surface = false;
 }
 
-/// Fluid particles of each phase.
 fn counts(sim: &Simulation) -> Vec<usize> {
-    let p = &sim.particles;
-    (0..p.n_phases)
-        .map(|k| p.phase[..p.n_fluid].iter().filter(|&&q| q as usize == k).count())
-        .collect()
+    sim.particles.phase_counts()
 }
 
 /// Least-squares line P = a y + b through the fluid particles with y in (lo, hi).
@@ -56,7 +53,8 @@ fn two_layers_at_rest_keep_the_hydrostatic_pressure_and_its_kink() {
         assert_eq!(counts(&sim), counts(&before));
         assert_eq!(sum.phases.len(), 2);
         // fits away from the bottom, the interface and the surface by one kernel support (4 dx)
-        let w = 4.0 * s_dx();
+        let dx = sim.scene.numerics.dx_m;
+        let w = 4.0 * dx;
         let (a_l, b_l) = fit(&sim, 0.2 + w, 0.4 - w);
         let (a_h, b_h) = fit(&sim, w, 0.2 - w);
         let slope_l = -a_l / (1000.0 * g);
@@ -85,16 +83,11 @@ fn two_layers_at_rest_keep_the_hydrostatic_pressure_and_its_kink() {
         assert!(vmax < 0.02 * (g * 0.4f64).sqrt(), "ratio {ratio}: speed {vmax} m/s");
         // no mixing: no particle more than one spacing on the wrong side of the interface
         let p = &sim.particles;
-        let dx = s_dx();
         let wrong = (0..p.n_fluid)
             .filter(|&i| (p.phase[i] == 1 && p.pos[i].y > 0.2 + dx) || (p.phase[i] == 0 && p.pos[i].y < 0.2 - dx))
             .count();
         assert_eq!(wrong, 0, "ratio {ratio}: particles across the interface");
     }
-}
-
-fn s_dx() -> f64 {
-    scene("two_layer_hydrostatic.toml").numerics.dx_m
 }
 
 /// The quarter-scale landslide: the slide runs down the slope under the water and raises a wave,
@@ -130,18 +123,8 @@ fn the_small_landslide_slides_under_water_and_raises_a_wave() {
     // the slide stays one body: almost every slide particle has three or more slide neighbours
     // (phase_extent ignores those that do not; the count is the test of mixing)
     let p = &sim.particles;
-    let nb = &sim.nb_star;
     let stragglers = (0..p.n_fluid)
-        .filter(|&i| p.phase[i] == 1)
-        .filter(|&i| {
-            nb.range(i)
-                .filter(|&q| {
-                    let j = nb.j[q] as usize;
-                    j < p.n_fluid && nb.w[q] > 0.0 && p.phase[j] == 1
-                })
-                .count()
-                < 3
-        })
+        .filter(|&i| p.phase[i] == 1 && isph::diagnostics::same_phase_neighbours(p, &sim.nb_star, i) < 3)
         .count();
     let n_slide = counts(&sim)[1];
     assert!(

@@ -234,16 +234,10 @@ pub fn log_slope(points: &[(f64, f64)]) -> f64 {
         .filter(|(x, y)| *x > 0.0 && *y > 0.0 && x.is_finite() && y.is_finite())
         .map(|(x, y)| (x.ln(), y.ln()))
         .collect();
-    let n = pts.len() as f64;
     if pts.len() < 2 {
         return f64::NAN;
     }
-    let (sx, sy) = pts.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1));
-    let (mx, my) = (sx / n, sy / n);
-    let (num, den) = pts.iter().fold((0.0, 0.0), |(a, b), p| {
-        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx).powi(2))
-    });
-    num / den
+    crate::line_fit(&pts).0
 }
 
 fn say(opts: &Options, msg: &str) {

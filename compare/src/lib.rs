@@ -42,6 +42,19 @@ pub enum CompareError {
     Table(String),
 }
 
+/// Least-squares line y = a x + b through `points`: (a, b), in centred form; NaN for fewer than
+/// two points or one x.
+pub fn line_fit(points: &[(f64, f64)]) -> (f64, f64) {
+    let n = points.len() as f64;
+    let (sx, sy) = points.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1));
+    let (mx, my) = (sx / n, sy / n);
+    let (num, den) = points.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mx) * (p.1 - my), b + (p.0 - mx).powi(2))
+    });
+    let a = num / den;
+    (a, my - a * mx)
+}
+
 /// Writes serialisable rows as a CSV table with a header, atomically (a temporary file, then a
 /// rename).
 pub fn write_table<T: serde::Serialize>(rows: &[T], path: &std::path::Path) -> Result<(), CompareError> {

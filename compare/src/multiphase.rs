@@ -52,19 +52,10 @@ pub fn phase_series(d: &Dataset, name: &str) -> Result<Vec<(f64, f64)>, CompareE
     Ok(d.rows.iter().map(|r| (r[0], r[k])).collect())
 }
 
-/// Least-squares line y = a x + b through `points`: (a, b).
-pub fn line_fit(points: &[(f64, f64)]) -> (f64, f64) {
-    let n = points.len() as f64;
-    let (sx, sy) = points.iter().fold((0.0, 0.0), |(a, b), (x, y)| (a + x, b + y));
-    let (sxx, sxy) = points.iter().fold((0.0, 0.0), |(a, b), (x, y)| (a + x * x, b + x * y));
-    let a = (n * sxy - sx * sy) / (n * sxx - sx * sx);
-    (a, (sy - a * sx) / n)
-}
-
 /// Least-squares slope of y(t) over t in [t0, t1].
 pub fn slope(s: &[(f64, f64)], t0: f64, t1: f64) -> f64 {
     let pts: Vec<(f64, f64)> = s.iter().copied().filter(|(t, _)| *t >= t0 && *t <= t1).collect();
-    line_fit(&pts).0
+    crate::line_fit(&pts).0
 }
 
 fn line(label: &str, points: Vec<(f64, f64)>, k: usize, style: Style) -> Series {

@@ -66,16 +66,8 @@ fn say(opts: &Options, msg: &str) {
 pub fn hydrostatic_check(sim: &isph::Simulation, depth_m: f64) -> HydrostaticCheck {
     let p = &sim.particles;
     let n = p.n_fluid as f64;
-    let (mut sy, mut sp, mut syy, mut syp) = (0.0, 0.0, 0.0, 0.0);
-    for i in 0..p.n_fluid {
-        let (y, q) = (p.pos[i].y, p.pressure[i]);
-        sy += y;
-        sp += q;
-        syy += y * y;
-        syp += y * q;
-    }
-    let a = (n * syp - sy * sp) / (n * syy - sy * sy);
-    let b = (sp - a * sy) / n;
+    let pts: Vec<(f64, f64)> = (0..p.n_fluid).map(|i| (p.pos[i].y, p.pressure[i])).collect();
+    let (a, b) = crate::line_fit(&pts);
     let g = sim.gravity.norm();
     let rho0 = p.rest_density[0];
     let rho_g_h = rho0 * g * depth_m;

@@ -59,6 +59,16 @@ pub struct PhaseExtent {
     pub thickness_m: f64,
 }
 
+/// Fluid neighbours of fluid particle i (within the support) of its own phase.
+pub fn same_phase_neighbours(p: &Particles, nb: &Neighbours, i: usize) -> usize {
+    nb.range(i)
+        .filter(|&q| {
+            let j = nb.j[q] as usize;
+            j < p.n_fluid && nb.w[q] > 0.0 && p.phase[j] == p.phase[i]
+        })
+        .count()
+}
+
 pub fn phase_extent(p: &Particles, nb: &Neighbours, phase: u8, dx: f64) -> PhaseExtent {
     let mut e = PhaseExtent {
         x_min_m: f64::INFINITY,
@@ -71,14 +81,7 @@ pub fn phase_extent(p: &Particles, nb: &Neighbours, phase: u8, dx: f64) -> Phase
         if p.phase[i] != phase {
             continue;
         }
-        let same = nb
-            .range(i)
-            .filter(|&q| {
-                let j = nb.j[q] as usize;
-                j < p.n_fluid && nb.w[q] > 0.0 && p.phase[j] == phase
-            })
-            .count();
-        if same < 3 {
+        if same_phase_neighbours(p, nb, i) < 3 {
             continue;
         }
         let q = p.pos[i];

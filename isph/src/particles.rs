@@ -119,15 +119,25 @@ impl Particles {
         self.phase_masses().iter().sum()
     }
 
+    /// Fluid particles of each phase.
+    pub fn phase_counts(&self) -> Vec<usize> {
+        let mut count = vec![0usize; self.n_phases];
+        for &k in &self.phase[..self.n_fluid] {
+            count[k as usize] += 1;
+        }
+        count
+    }
+
     /// Fluid mass of each phase [kg per m of span]: the phase's particle mass times its count.
     pub fn phase_masses(&self) -> Vec<f64> {
-        let mut count = vec![0usize; self.n_phases];
         let mut mass = vec![0.0; self.n_phases];
         for i in 0..self.n_fluid {
-            count[self.phase[i] as usize] += 1;
             mass[self.phase[i] as usize] = self.mass[i];
         }
-        mass.iter().zip(&count).map(|(m, &c)| m * c as f64).collect()
+        mass.iter()
+            .zip(self.phase_counts())
+            .map(|(m, c)| m * c as f64)
+            .collect()
     }
 
     /// Smallest rest density of a fluid particle [kg/m^3] (for kinematic-viscosity bounds).

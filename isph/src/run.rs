@@ -470,6 +470,7 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
         mass_drift: (sim.particles.fluid_mass() - mass0) / mass0,
         phases: if sim.particles.is_multiphase() {
             let masses = sim.particles.phase_masses();
+            let counts = sim.particles.phase_counts();
             sim.scene
                 .materials()
                 .iter()
@@ -477,10 +478,7 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
                 .map(|(k, m)| PhaseSummary {
                     name: m.name.to_string(),
                     density_kg_m3: m.density_kg_m3,
-                    particles: sim.particles.phase[..sim.particles.n_fluid]
-                        .iter()
-                        .filter(|&&q| q as usize == k)
-                        .count(),
+                    particles: counts[k],
                     mass_kg_per_m: masses[k],
                 })
                 .collect()
