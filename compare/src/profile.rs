@@ -50,18 +50,8 @@ pub fn read_surface(dir: &Path, t: f64) -> Result<Vec<Vec<(f64, f64)>>, CompareE
 
 /// eta(x) [m] of the uppermost crossing at x, or None.
 pub fn elevation(lines: &[Vec<(f64, f64)>], x: f64) -> Option<f64> {
-    let mut top: Option<f64> = None;
-    for l in lines {
-        for s in l.windows(2) {
-            let ((x0, y0), (x1, y1)) = (s[0], s[1]);
-            if (x0 - x) * (x1 - x) > 0.0 || x0 == x1 {
-                continue;
-            }
-            let y = y0 + (x - x0) / (x1 - x0) * (y1 - y0);
-            top = Some(top.map_or(y, |t: f64| t.max(y)));
-        }
-    }
-    top
+    let y = isph::surface::elevation_at(lines, x);
+    y.is_finite().then_some(y)
 }
 
 /// Intervals of the grid x_min, x_min + step, ..., x_max; 0 for an empty or invalid range (a

@@ -57,6 +57,9 @@ pub struct RunState {
     /// t, then x_min, x_max, y_max and thickness of each phase (multi-phase scenes).
     #[serde(default)]
     pub phase_rows: Vec<Vec<f64>>,
+    /// t, then the free-surface elevation at each of `output.gauges_x_m` [m].
+    #[serde(default)]
+    pub gauge_rows: Vec<Vec<f64>>,
     pub density_error_rows: Vec<Vec<f64>>,
     pub step_rows: Vec<Vec<f64>>,
     /// Written VTU files by time.

@@ -5,7 +5,7 @@
 //! velocity.
 
 use crate::boundary::Walls;
-use crate::geometry::{point_in_polygon, Vec2};
+use crate::geometry::Vec2;
 use crate::kernel::Kernel;
 use crate::scene::{Region, Scene};
 
@@ -75,7 +75,7 @@ impl Particles {
             for j in j0..=j1 {
                 for i in i0..=i1 {
                     let p = origin + Vec2::new((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
-                    if region_contains(region, p) && walls.admits_fluid(p) {
+                    if region.contains(p) && walls.admits_fluid(p) {
                         fluid.push((p, phase));
                     }
                 }
@@ -205,21 +205,6 @@ pub(crate) fn region_bbox(r: &Region) -> (Vec2, Vec2) {
                 hi = hi.sup(&Vec2::new(p[0], p[1]));
             }
             (lo, hi)
-        }
-    }
-}
-
-fn region_contains(r: &Region, p: Vec2) -> bool {
-    match r {
-        Region::Rectangle {
-            x_min_m,
-            x_max_m,
-            y_min_m,
-            y_max_m,
-        } => p.x > *x_min_m && p.x < *x_max_m && p.y > *y_min_m && p.y < *y_max_m,
-        Region::Polygon { points_m } => {
-            let poly: Vec<Vec2> = points_m.iter().map(|q| Vec2::new(q[0], q[1])).collect();
-            point_in_polygon(p, &poly)
         }
     }
 }

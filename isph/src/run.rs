@@ -154,6 +154,35 @@ pub enum Start {
     Checkpoint { checkpoint: Box<Checkpoint>, path: PathBuf },
 }
 
+/// The free surface of the current state (the colour function's 0.5 isoline).
+fn surface_lines(sim: &Simulation) -> Vec<Vec<crate::geometry::Vec2>> {
+    surface::isolines(
+        &sim.particles,
+        &sim.kernel,
+        &sim.walls,
+        sim.scene.numerics.dx_m,
+        sim.periodic.map(|p| (p.x_min, p.x_max)),
+    )
+}
+
+/// Columns of `phases.csv`: t_s, then x_min, x_max, y_max and thickness of each phase.
+pub fn phase_header(scene: &Scene) -> Vec<String> {
+    let mut header = vec!["t_s".to_string()];
+    for m in scene.materials() {
+        for q in ["x_min_m", "x_max_m", "y_max_m", "thickness_m"] {
+            header.push(format!("{}_{q}", m.name));
+        }
+    }
+    header
+}
+
+/// Columns of `gauges.csv`: t_s, then `y_surface_x<x>_m` for each gauge.
+pub fn gauge_header(gauges_x_m: &[f64]) -> Vec<String> {
+    std::iter::once("t_s".to_string())
+        .chain(gauges_x_m.iter().map(|x| format!("y_surface_x{x}_m")))
+        .collect()
+}
+
 /// How a run is driven, beyond its scene.
 #[derive(Debug, Clone, Default)]
 pub struct Control {
@@ -201,6 +230,18 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
                 row.extend([e.x_min_m, e.x_max_m, e.y_max_m, e.thickness_m]);
             }
             st.phase_rows.push(row);
+        }
+        if !sim.scene.output.gauges_x_m.is_empty() {
+            let lines = surface_lines(sim);
+            let mut row = vec![sim.time];
+            row.extend(
+                sim.scene
+                    .output
+                    .gauges_x_m
+                    .iter()
+                    .map(|&x| surface::elevation_at(&lines, x)),
+            );
+            st.gauge_rows.push(row);
         }
         st.density_error_rows.push(vec![
             sim.time,
@@ -254,13 +295,7 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
     let write_outputs = |sim: &Simulation, t: f64, pvd: &mut Vec<(f64, String)>| -> Result<(), OutputError> {
         let label = output::time_label(t);
         if sim.scene.output.surface {
-            let lines = surface::isolines(
-                &sim.particles,
-                &sim.kernel,
-                &sim.walls,
-                dx,
-                sim.periodic.map(|p| (p.x_min, p.x_max)),
-            );
+            let lines = surface_lines(sim);
             output::write_surface(&out.join("surface").join(format!("{label}.csv")), &lines)?;
         }
         if sim.scene.output.vtu {
@@ -385,14 +420,14 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
     }
     output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &st.front_rows)?;
     if sim.particles.is_multiphase() {
-        let mut header = vec!["t_s".to_string()];
-        for m in sim.scene.materials() {
-            for q in ["x_min_m", "x_max_m", "y_max_m", "thickness_m"] {
-                header.push(format!("{}_{q}", m.name));
-            }
-        }
+        let header = phase_header(&sim.scene);
         let header: Vec<&str> = header.iter().map(String::as_str).collect();
         output::write_csv(&out.join("phases.csv"), &header, &st.phase_rows)?;
+    }
+    if !sim.scene.output.gauges_x_m.is_empty() {
+        let header = gauge_header(&sim.scene.output.gauges_x_m);
+        let header: Vec<&str> = header.iter().map(String::as_str).collect();
+        output::write_csv(&out.join("gauges.csv"), &header, &st.gauge_rows)?;
     }
     output::write_csv(
         &out.join("steps.csv"),

@@ -519,6 +519,27 @@ pub enum Region {
     Polygon { points_m: Vec<[f64; 2]> },
 }
 
+impl Region {
+    /// Whether p lies strictly inside the region (a point on a rectangle's edge does not).
+    pub fn contains(&self, p: crate::geometry::Vec2) -> bool {
+        match self {
+            Region::Rectangle {
+                x_min_m,
+                x_max_m,
+                y_min_m,
+                y_max_m,
+            } => p.x > *x_min_m && p.x < *x_max_m && p.y > *y_min_m && p.y < *y_max_m,
+            Region::Polygon { points_m } => {
+                let poly: Vec<_> = points_m
+                    .iter()
+                    .map(|q| crate::geometry::Vec2::new(q[0], q[1]))
+                    .collect();
+                crate::geometry::point_in_polygon(p, &poly)
+            }
+        }
+    }
+}
+
 /// Which side of a wall polyline is solid, looking along the polyline from its first point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -598,6 +619,10 @@ pub struct Output {
     /// Write the free-surface isoline at the output times; default true.
     #[serde(default = "yes")]
     pub surface: bool,
+    /// x positions of water-surface gauges [m]: the elevation of the free surface there
+    /// (`surface::elevation_at`) at every history time, in `gauges.csv`; default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gauges_x_m: Vec<f64>,
 }
 
 fn yes() -> bool {
@@ -1007,6 +1032,18 @@ impl Scene {
                 return Err(invalid("output.checkpoint_interval_s", c, "a time in (0, t_end_s]"));
             }
         }
+        if o.gauges_x_m.len() > 64 {
+            return Err(invalid("output.gauges_x_m", o.gauges_x_m.len(), "at most 64 gauges"));
+        }
+        for (k, &x) in o.gauges_x_m.iter().enumerate() {
+            if !(x.is_finite() && x.abs() <= 1e6) {
+                return Err(invalid(
+                    &format!("output.gauges_x_m[{k}]"),
+                    x,
+                    "a finite position within 1e6 m",
+                ));
+            }
+        }
         if let Some(v) = &self.vof {
             in_range("vof.cell_m", v.cell_m, 1e-5, 1.0)?;
             if let Some(t) = v.top_m {
@@ -1196,6 +1233,20 @@ times_s = [0.05]
 
     fn err(text: &str) -> String {
         Scene::from_toml_str(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn gauges_are_checked() {
+        let with = |g: &str| MINIMAL.replace("times_s = [0.05]", &format!("times_s = [0.05]\ngauges_x_m = {g}"));
+        assert_eq!(
+            Scene::from_toml_str(&with("[0.02, 0.08]")).unwrap().output.gauges_x_m,
+            [0.02, 0.08]
+        );
+        let e = err(&with("[0.02, nan]"));
+        assert!(e.contains("output.gauges_x_m[1]") && e.contains("finite"), "{e}");
+        let many: Vec<String> = (0..65).map(|k| format!("{}.0", k)).collect();
+        let e = err(&with(&format!("[{}]", many.join(", "))));
+        assert!(e.contains("output.gauges_x_m") && e.contains("64"), "{e}");
     }
 
     #[test]

@@ -82,6 +82,26 @@ pub fn isolines(
     contour(&c, &masked, nx, ny, 0.5, node)
 }
 
+/// Elevation of the free surface at x [m]: the highest point where an isoline crosses the
+/// vertical x (linear between polyline points); NaN if none does. Water-surface gauges and the
+/// profile comparisons of both solvers are read so. Points are `Vec2` or `(x, y)`.
+pub fn elevation_at<P: Copy + Into<[f64; 2]>>(lines: &[Vec<P>], x: f64) -> f64 {
+    let mut top = f64::NAN;
+    for l in lines {
+        for s in l.windows(2) {
+            let ([x0, y0], [x1, y1]) = (s[0].into(), s[1].into());
+            if (x0 - x) * (x1 - x) > 0.0 || x0 == x1 {
+                continue;
+            }
+            let y = y0 + (x - x0) / (x1 - x0) * (y1 - y0);
+            if top.is_nan() || y > top {
+                top = y;
+            }
+        }
+    }
+    top
+}
+
 /// Marching squares on a node grid: the `level` isolines of `c` (node values, x fastest, `nx` by
 /// `ny`), skipping squares with a masked corner; `node(i, j)` gives a node's position, so the grid
 /// may be a non-uniform tensor grid. Returns chained polylines. The VOF sampling uses it too.
@@ -194,6 +214,16 @@ pub fn contour(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn elevation_is_the_highest_crossing() {
+        let v = |x: f64, y: f64| Vec2::new(x, y);
+        // a sloping line and, above it, a flat one that ends at x = 1
+        let lines = vec![vec![v(0.0, 0.0), v(2.0, 1.0)], vec![v(1.0, 3.0), v(0.0, 3.0)]];
+        assert!((elevation_at(&lines, 0.5) - 3.0).abs() < 1e-15);
+        assert!((elevation_at(&lines, 1.5) - 0.75).abs() < 1e-15);
+        assert!(elevation_at(&lines, 2.5).is_nan());
+    }
 
     #[test]
     fn contour_of_a_disc_is_one_closed_circle() {
