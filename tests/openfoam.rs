@@ -179,13 +179,23 @@ fn a_failing_utility_is_reported_with_its_log_lines() {
 #[test]
 fn unsupported_geometry_names_the_wall() {
     let text = std::fs::read_to_string(data().join("scenes").join("gate_regular.toml")).unwrap();
-    // a sloped bed
+    // a gate on a sloped bed (a staircase bed takes no plates)
     let sloped = text.replace("[0.0, 0.0], [0.7, 0.0]", "[0.0, 0.0], [0.7, -0.05]");
     let s = Scene::from_toml_str(&sloped).unwrap();
     let e = write_case(&s, 0.0025, &scratch("ofcase-sloped"), 1)
         .unwrap_err()
         .to_string();
-    assert!(e.contains("walls[0]") && e.contains("tilt gravity"), "{e}");
+    assert!(e.contains("walls[1]") && e.contains("flat bed"), "{e}");
+    // a step in the bed
+    let step = text.replace(
+        "[0.0, 0.0], [0.7, 0.0]",
+        "[0.0, 0.0], [0.3, 0.0], [0.3, 0.01], [0.7, 0.01]",
+    );
+    let s = Scene::from_toml_str(&step).unwrap();
+    let e = write_case(&s, 0.0025, &scratch("ofcase-step"), 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("walls[0]") && e.contains("vertical step"), "{e}");
     // an inclined gate
     let tilted = text.replace("[[0.153, 0.034], [0.153, 0.2]]", "[[0.153, 0.034], [0.16, 0.2]]");
     let s = Scene::from_toml_str(&tilted).unwrap();
@@ -214,4 +224,141 @@ fn unsupported_geometry_names_the_wall() {
     let bad = text.replace("cell_m = 0.0025", "cell_m = -1.0");
     let e = Scene::from_toml_str(&bad).unwrap_err().to_string();
     assert!(e.contains("vof.cell_m") && e.contains("-1"), "{e}");
+}
+
+/// Area of a polygon [m^2] (shoelace).
+fn polygon_area(points: &[[f64; 2]]) -> f64 {
+    let n = points.len();
+    0.5 * (0..n)
+        .map(|k| {
+            let (a, b) = (points[k], points[(k + 1) % n]);
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum::<f64>()
+        .abs()
+}
+
+/// A sloped bed is a staircase: the case keeps the cells whose centre is above the bed, holds
+/// each phase's volume, and after blockMesh, topoSet and subsetMesh its cells are the layout's,
+/// one by one in the layout's order (which the sampling relies on).
+#[test]
+fn a_sloped_bed_becomes_a_staircase_that_holds_each_phase() {
+    let s = Scene::from_file(&data().join("scenes").join("multiphase").join("landslide_small.toml")).unwrap();
+    let dir = scratch("ofcase-landslide_small");
+    let cell = s.vof.as_ref().unwrap().cell_m;
+    let info = write_case(&s, cell, &dir, 1).unwrap();
+    assert_eq!(info.solver, "multiphaseInterFoam");
+    assert_eq!(info.phases, ["water", "slide"]);
+    let l = &info.layout;
+    assert!(!l.flat_bed());
+    let (xe, ye) = (l.x_edges(), l.y_edges());
+    let volume = |name: &str| -> f64 {
+        let a =
+            openfoam_cases::sample::read_scalar_field(&dir.join(format!("0.orig/alpha.{name}")), l.n_cells()).unwrap();
+        l.cell_order()
+            .iter()
+            .zip(&a)
+            .map(|(&(i, j), a)| a * (xe[i + 1] - xe[i]) * (ye[j + 1] - ye[j]))
+            .sum()
+    };
+    let poly = |r: &isph::scene::Region| match r {
+        isph::scene::Region::Polygon { points_m } => polygon_area(points_m),
+        _ => panic!("the landslide's regions are polygons"),
+    };
+    let slide = poly(&s.phases[0].regions[0]);
+    let water = poly(&s.fluid.regions[0]) - slide;
+    // the staircase keeps or removes each cell the bed crosses whole. The 45-degree slope passes
+    // through cell corners, so each cell it cuts is cut in half, its centre lies on the slope and
+    // it is buried: each phase loses exactly half a cell per column along its contact with the
+    // bed, x extent of the contact times cell / 2 (1e-9 for the rounding of the sums). The
+    // slide lies on the slope from x = 0 to 0.1625 m, the water from 0.1625 to 0.4 m.
+    let (vw, vs) = (volume("water"), volume("slide"));
+    for (name, v, exact, contact) in [("slide", vs, slide, 0.1625), ("water", vw, water, 0.4 - 0.1625)] {
+        let expected = exact - contact * cell / 2.0;
+        assert!(
+            (v - expected).abs() <= 1e-9 * exact,
+            "{name}: {v} m^2, expected {expected} m^2"
+        );
+    }
+    let air = openfoam_cases::sample::read_scalar_field(&dir.join("0.orig/alpha.air"), l.n_cells()).unwrap();
+    assert!(air.iter().all(|a| (0.0..=1.0).contains(a)));
+    if !openfoam_available("a_sloped_bed_becomes_a_staircase_that_holds_each_phase") {
+        return;
+    }
+    let log = openfoam_cases::run::mesh(&dir, &info).unwrap();
+    assert!(log.contains(&format!("cells:            {}", l.n_cells())), "{log}");
+    utility(
+        &dir,
+        "postProcess",
+        "postProcess",
+        &["-func", "writeCellCentres", "-time", "0"],
+        None,
+    )
+    .unwrap();
+    let c = read_centres(&dir.join("0").join("C"));
+    assert_eq!(c.len(), l.n_cells());
+    let (xc, yc) = l.centres();
+    for (k, (&(i, j), &(x, y))) in l.cell_order().iter().zip(&c).enumerate() {
+        assert!(
+            (x - xc[i]).abs() < 1e-7 && (y - yc[j]).abs() < 1e-7,
+            "cell {k} is at ({x}, {y}), the layout puts ({i}, {j}) at ({}, {})",
+            xc[i],
+            yc[j]
+        );
+        assert!(y > l.bed_at(x), "cell {k} at ({x}, {y}) is not above the bed");
+    }
+}
+
+/// The small landslide (quarter scale) against multiphaseInterFoam on cells of the particle
+/// spacing: the slide front, the water surface at the four gauges and the free surface at the
+/// output times. Measured: front RMS 7.5 mm (0.6 dx) over a travel of 0.2 m, gauges 2.5-3.5 mm
+/// against waves of 14-37 mm, free surfaces 3.1 and 5.0 mm.
+#[test]
+fn the_small_landslide_agrees_with_multiphase_interfoam() {
+    if !openfoam_available("the_small_landslide_agrees_with_multiphase_interfoam") {
+        return;
+    }
+    let mut s = Scene::from_file(&data().join("scenes").join("multiphase").join("landslide_small.toml")).unwrap();
+    s.output.vtu = false;
+    let dx = s.numerics.dx_m;
+    let vof_dir = scratch("ofrun-landslide_small");
+    let v = openfoam_cases::run::run(&s, &vof_dir, s.vof.as_ref().unwrap().cell_m, 1).unwrap();
+    assert_eq!(
+        (v.solver.as_str(), v.status.as_str()),
+        ("multiphaseInterFoam", "completed")
+    );
+    let isph_dir = scratch("landslide_small_vs_vof");
+    let (sum, _) = isph::run::run_with(s.clone(), &isph_dir, true).unwrap();
+    assert_eq!(sum.status, "completed");
+    let c = compare::multiphase::compare_landslide(&isph_dir, &vof_dir, 0.5 * dx).unwrap();
+    // not vacuous: the VOF slide travels more than 8 dx and the wave passes every gauge by
+    // more than dx (14 mm at least, measured)
+    let travel = c.front[1].last().unwrap().1 - c.front[1][0].1;
+    assert!(travel > 8.0 * dx, "VOF slide front travelled {travel} m");
+    for (k, g) in c.gauge_series[1].iter().enumerate() {
+        let wave = g.iter().map(|p| (p.1 - 0.4).abs()).fold(0.0, f64::max);
+        assert!(wave > dx, "gauge {k}: the VOF surface moved by {wave} m only");
+    }
+    // each solver places the front to within half a spacing (ISPH: the particle edge; VOF: the
+    // 0.5 isoline on a staircase slope of cells dx wide), so two fronts at one resolution may
+    // differ by dx; 2 dx leaves room for the different discretisations (measured 0.6 dx)
+    assert!(
+        c.front_rms_m < 2.0 * dx,
+        "slide front RMS {} m (dx {dx})",
+        c.front_rms_m
+    );
+    // the surface elevations: both isolines are linear interpolations between samples dx/2
+    // (ISPH) and dx (VOF) apart, so half a spacing bounds the sampling; measured 0.2-0.4 dx
+    for &(x, rms, n) in &c.gauges {
+        assert!(n >= 40, "gauge at {x} m: {n} common times");
+        assert!(rms < 0.5 * dx, "gauge at {x} m: RMS {rms} m");
+    }
+    for &(t, rms, n) in &c.surfaces {
+        assert!(n > 0, "surface at {t} s: no common points");
+        assert!(rms < 0.5 * dx, "free surface at {t} s: RMS {rms} m");
+    }
+    eprintln!(
+        "landslide_small vs VOF: front RMS {:.4} m, gauges {:?}, surfaces {:?}",
+        c.front_rms_m, c.gauges, c.surfaces
+    );
 }

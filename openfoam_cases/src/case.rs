@@ -9,7 +9,7 @@
 
 use crate::layout::Layout;
 use crate::CaseError;
-use isph::geometry::{point_in_polygon, Vec2};
+use isph::geometry::Vec2;
 use isph::rheology::Law;
 use isph::scene::{Region, Scene};
 use std::fmt::Write as _;
@@ -19,13 +19,19 @@ use std::path::Path;
 #[derive(Debug, Clone)]
 pub struct CaseInfo {
     pub layout: Layout,
+    /// `interFoam` (one fluid and air) or `multiphaseInterFoam` (several fluids and air).
+    pub solver: String,
+    /// The liquid phases, each with its field `alpha.<name>`: `mud` for a one-fluid scene (the
+    /// name the committed references use), else the scene's phase names; air comes on top.
+    pub phases: Vec<String>,
     /// Cell size [m].
     pub cell_m: f64,
     /// interFoam's writeInterval [s]: a common divisor of the output times and the history interval.
     pub write_interval_s: f64,
-    /// The mud's viscosity model, as written to transportProperties.
+    /// The viscosity model of each liquid, as written to transportProperties.
     pub viscosity_model: String,
-    /// Kinematic viscosity cap nu0 of a yield-stress or shear-thinning law [m^2/s].
+    /// Kinematic viscosity cap nu0 of a yield-stress or shear-thinning law [m^2/s] (the
+    /// largest, with several phases).
     pub nu0_m2_s: Option<f64>,
 }
 
@@ -33,17 +39,6 @@ pub struct CaseInfo {
 /// decomposed for `np` processes when `np` > 1.
 pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<CaseInfo, CaseError> {
     let vof = scene.vof.as_ref().ok_or_else(|| CaseError::NoVof(scene.name.clone()))?;
-    if !scene.phases.is_empty() {
-        // a two-fluid VOF case (mud + air) cannot hold a third phase; multiphaseInterFoam is
-        // the way (issue 8), not written yet
-        return Err(CaseError::Unsupported {
-            field: "phases".into(),
-            why: format!(
-                "{} further phase(s): only single-fluid scenes (fluid + air) have a VOF case so far",
-                scene.phases.len()
-            ),
-        });
-    }
     // the range of vof.cell_m; it also keeps the cell counts far from overflow
     if !(1e-5..=1.0).contains(&cell) {
         return Err(CaseError::Unsupported {
@@ -59,11 +54,29 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
         });
     }
     let write_interval = write_interval(scene)?;
-    let rho = scene.fluid.density_kg_m3;
-    let (viscosity_model, mud_block, nu0) = mud_transport(scene, rho)?;
+    let phases = vof_phases(scene)?;
+    let mut blocks = String::new();
+    let (mut models, mut nu0) = (Vec::new(), None::<f64>);
+    for ph in &phases {
+        let (model, block, cap) = transport(ph)?;
+        blocks.push_str(&block);
+        blocks.push('\n');
+        models.push(if phases.len() > 1 {
+            format!("{}: {model}", ph.name)
+        } else {
+            model
+        });
+        nu0 = match (nu0, cap) {
+            (Some(a), Some(b)) => Some(a.max(b)),
+            (a, b) => a.or(b),
+        };
+    }
+    let viscosity_model = models.join(", ");
+    let names: Vec<&str> = phases.iter().map(|p| p.name.as_str()).chain(["air"]).collect();
+    let solver = solver_name(scene);
 
     clear_stale(dir)?;
-    for sub in ["system", "constant", "0"] {
+    for sub in ["system", "constant"] {
         std::fs::create_dir_all(dir.join(sub)).map_err(|e| CaseError::io(&dir.join(sub), e))?;
     }
     let put = |rel: &str, text: String| -> Result<(), CaseError> {
@@ -72,10 +85,10 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
     put("system/blockMeshDict", block_mesh_dict(&layout))?;
     put(
         "system/controlDict",
-        control_dict(scene, cell, write_interval, vof.max_courant, vof.max_dt_s),
+        control_dict(scene, solver, cell, write_interval, vof.max_courant, vof.max_dt_s),
     )?;
     put("system/fvSchemes", FV_SCHEMES.to_string())?;
-    put("system/fvSolution", FV_SOLUTION.to_string())?;
+    put("system/fvSolution", fv_solution(&names))?;
     put(
         "system/decomposeParDict",
         format!(
@@ -85,14 +98,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
     )?;
     put(
         "constant/transportProperties",
-        format!(
-            "{}// mud: the scene's fluid, its stresses divided by rho (OpenFOAM's coefficients are kinematic)\n\
-             phases (mud air);\n\n{mud_block}\nair\n{{\n    transportModel Newtonian;\n    nu {};\n    rho {};\n}}\n\n\
-             // no surface tension: the ISPH model has none\nsigma 0;\n",
-            header("dictionary", "constant", "transportProperties"),
-            vof.air_viscosity_m2_s,
-            vof.air_density_kg_m3
-        ),
+        transport_properties(vof, &blocks, &names),
     )?;
     put(
         "constant/g",
@@ -111,18 +117,50 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
             header("dictionary", "constant", "turbulenceProperties")
         ),
     )?;
-    put("0/alpha.mud", alpha_field(scene, &layout))?;
+    // a staircase bed is cut out of the blockMesh mesh by subsetMesh, which would try to map
+    // fields of the uncut size: they wait in 0.orig until the mesh is final
+    let t0 = if layout.flat_bed() { "0" } else { "0.orig" };
+    std::fs::create_dir_all(dir.join(t0)).map_err(|e| CaseError::io(&dir.join(t0), e))?;
+    if !layout.flat_bed() {
+        put("system/topoSetDict", topo_set_dict(&layout))?;
+    }
+    let fractions = volume_fractions(scene, &layout, &phases);
+    for (ph, f) in phases.iter().zip(&fractions) {
+        put(&format!("{t0}/alpha.{}", ph.name), alpha_file(&ph.name, f, 0.0))?;
+    }
+    if phases.len() > 1 {
+        // multiphaseInterFoam: air is a phase of its own, and `alphas` (the phase index field it
+        // writes for viewing) is read if present
+        let n = layout.n_cells();
+        let air: Vec<f64> = (0..n)
+            .map(|c| (1.0 - fractions.iter().map(|f| f[c]).sum::<f64>()).clamp(0.0, 1.0))
+            .collect();
+        put(&format!("{t0}/alpha.air"), alpha_file("air", &air, 1.0))?;
+        put(
+            &format!("{t0}/alphas"),
+            field_file(
+                "volScalarField",
+                "alphas",
+                "[0 0 0 0 0 0 0]",
+                "uniform 0",
+                "    walls\n    {\n        type zeroGradient;\n    }\n    atmosphere\n    {\n        \
+                 type zeroGradient;\n    }\n",
+            ),
+        )?;
+    }
     write_scene(scene, &dir.join("scene.toml"))?;
     put(
-        "0/U",
+        &format!("{t0}/U"),
         field_file("volVectorField", "U", "[0 1 -1 0 0 0 0]", "uniform (0 0 0)", U_BC),
     )?;
     put(
-        "0/p_rgh",
+        &format!("{t0}/p_rgh"),
         field_file("volScalarField", "p_rgh", "[1 -1 -2 0 0 0 0]", "uniform 0", P_BC),
     )?;
     Ok(CaseInfo {
         layout,
+        solver: solver.to_string(),
+        phases: phases.iter().map(|p| p.name.clone()).collect(),
         cell_m: cell,
         write_interval_s: write_interval,
         viscosity_model,
@@ -145,7 +183,8 @@ fn clear_stale(dir: &Path) -> Result<(), CaseError> {
     };
     for e in entries.flatten() {
         let name = e.file_name().to_string_lossy().to_string();
-        let time_dir = name.parse::<f64>().is_ok() && name != "0";
+        // 0 and 0.orig too: the fields are written anew into one of them
+        let time_dir = name.parse::<f64>().is_ok() || name == "0.orig";
         if time_dir || name.starts_with("processor") || name.starts_with("log.") {
             let p = e.path();
             let r = if p.is_dir() {
@@ -202,10 +241,67 @@ fn write_interval(scene: &Scene) -> Result<f64, CaseError> {
     Ok(interval)
 }
 
-/// The mud's block of transportProperties: (model name, text, nu0).
-fn mud_transport(scene: &Scene, rho: f64) -> Result<(String, String, Option<f64>), CaseError> {
-    let law = scene.fluid.rheology.law().ok_or_else(|| CaseError::Unsupported {
-        field: "fluid.rheology".into(),
+/// One liquid of the VOF case, from a scene material.
+struct VofPhase {
+    /// Field and dictionary name: `mud` for a one-fluid scene, else the scene's phase name.
+    name: String,
+    /// Where errors point: `fluid` or `phases[k]`.
+    field: String,
+    density_kg_m3: f64,
+    rheology: isph::scene::Rheology,
+    regions: Vec<Region>,
+}
+
+/// The liquids of the case, checked for names OpenFOAM takes as field names.
+fn vof_phases(scene: &Scene) -> Result<Vec<VofPhase>, CaseError> {
+    let materials = scene.materials();
+    let multi = materials.len() > 1;
+    materials
+        .iter()
+        .enumerate()
+        .map(|(k, m)| {
+            let field = if k == 0 {
+                "fluid".to_string()
+            } else {
+                format!("phases[{}]", k - 1)
+            };
+            let name = if multi { m.name.to_string() } else { "mud".to_string() };
+            let word = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+                && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+            if multi && (!word || name == "air") {
+                return Err(CaseError::Unsupported {
+                    field: format!("{field}.name"),
+                    why: format!(
+                        "\"{name}\" cannot name a VOF phase: give a letter then letters, digits or \
+                         '_', other than \"air\" (the case's gas phase)"
+                    ),
+                });
+            }
+            Ok(VofPhase {
+                name,
+                field,
+                density_kg_m3: m.density_kg_m3,
+                rheology: m.rheology.clone(),
+                regions: m.regions.to_vec(),
+            })
+        })
+        .collect()
+}
+
+/// interFoam for one fluid and air, multiphaseInterFoam for more.
+pub fn solver_name(scene: &Scene) -> &'static str {
+    if scene.phases.is_empty() {
+        "interFoam"
+    } else {
+        "multiphaseInterFoam"
+    }
+}
+
+/// A liquid's block of transportProperties: (model name, text, nu0).
+fn transport(ph: &VofPhase) -> Result<(String, String, Option<f64>), CaseError> {
+    let rho = ph.density_kg_m3;
+    let law = ph.rheology.law().ok_or_else(|| CaseError::Unsupported {
+        field: format!("{}.rheology", ph.field),
         why: "an inviscid fluid has no VOF counterpart here; give it a viscosity".into(),
     })?;
     let rest = law.rest_viscosity();
@@ -213,13 +309,13 @@ fn mud_transport(scene: &Scene, rho: f64) -> Result<(String, String, Option<f64>
         // OpenFOAM's laws are capped at nu0 / nuMax, set at the rest viscosity: zero for a
         // shear-thickening law without yield stress would make the mud inviscid
         return Err(CaseError::Unsupported {
-            field: "fluid.rheology".into(),
+            field: format!("{}.rheology", ph.field),
             why: "a law whose viscosity at rest is 0 (shear-thickening, index > 1, without a yield \
                   stress) has no cap to give OpenFOAM's nu0 / nuMax"
                 .into(),
         });
     }
-    let mut s = String::from("mud\n{\n");
+    let mut s = format!("{}\n{{\n", ph.name);
     let out = match law {
         Law::Newtonian { mu_pa_s } => {
             let _ = write!(s, "    transportModel Newtonian;\n    nu {:e};\n", mu_pa_s / rho);
@@ -271,8 +367,8 @@ fn block_mesh_dict(l: &Layout) -> String {
     let mut s = header("dictionary", "system", "blockMeshDict");
     s.push_str("scale 1;\n\nvertices\n(\n");
     for k in 0..2 {
-        for y in &l.y_breaks {
-            for x in &l.x_breaks {
+        for &y in &l.y_breaks {
+            for &x in &l.x_breaks {
                 let _ = writeln!(s, "    ({x:.9} {y:.9} {:.9})", k as f64 * l.dz);
             }
         }
@@ -321,14 +417,14 @@ fn block_mesh_dict(l: &Layout) -> String {
     s
 }
 
-fn control_dict(scene: &Scene, cell: f64, write_interval: f64, max_co: f64, max_dt: f64) -> String {
+fn control_dict(scene: &Scene, solver: &str, cell: f64, write_interval: f64, max_co: f64, max_dt: f64) -> String {
     // the first step: a hundredth of the time a free fall of one cell takes; interFoam adapts it
     let g = (scene.gravity_m_s2[0].powi(2) + scene.gravity_m_s2[1].powi(2))
         .sqrt()
         .max(1e-3);
     let dt0 = (0.01 * (2.0 * cell / g).sqrt()).min(max_dt);
     format!(
-        "{}application interFoam;\nstartFrom startTime;\nstartTime 0;\nstopAt endTime;\nendTime {};\n\
+        "{}application {solver};\nstartFrom startTime;\nstartTime 0;\nstopAt endTime;\nendTime {};\n\
          deltaT {dt0:e};\nwriteControl adjustable;\nwriteInterval {write_interval};\npurgeWrite 0;\n\
          writeFormat ascii;\nwritePrecision 8;\nwriteCompression off;\ntimeFormat general;\n\
          timePrecision 8;\nrunTimeModifiable no;\nadjustTimeStep yes;\nmaxCo {max_co};\n\
@@ -347,6 +443,60 @@ div(phi,alpha) Gauss vanLeer;\n    div(phirb,alpha) Gauss linear;\n    \
 div(((rho*nuEff)*dev2(T(grad(U))))) Gauss linear;\n}\n\nlaplacianSchemes\n{\n    \
 default Gauss linear corrected;\n}\n\ninterpolationSchemes\n{\n    default linear;\n}\n\n\
 snGradSchemes\n{\n    default corrected;\n}\n";
+
+/// topoSetDict: the cellSet `kept` of the cells above a staircase bed, for subsetMesh.
+fn topo_set_dict(l: &Layout) -> String {
+    let mut labels = String::new();
+    for (k, c) in l.kept_block_mesh_cells().iter().enumerate() {
+        let _ = write!(labels, "{c}{}", if k % 16 == 15 { "\n            " } else { " " });
+    }
+    format!(
+        "{}actions\n(\n    {{\n        name kept;\n        type cellSet;\n        action new;\n        \
+         source labelToCell;\n        value\n        (\n            {labels}\n        );\n    }}\n);\n",
+        header("dictionary", "system", "topoSetDict")
+    )
+}
+
+/// fvSolution: the single-fluid one as it was, or the same solvers with multiphaseInterFoam's
+/// alpha controls (its MULES is explicit; four sub-cycles as OpenFOAM's damBreak4phase).
+fn fv_solution(names: &[&str]) -> String {
+    if names.len() <= 2 {
+        return FV_SOLUTION.to_string();
+    }
+    let from = FV_SOLUTION.find("    \"alpha.mud.*\"").expect("alpha block");
+    let to = FV_SOLUTION.find("    \"pcorr.*\"").expect("pcorr block");
+    format!(
+        "{}    \"alpha.*\"\n    {{\n        nAlphaSubCycles 4;\n        cAlpha 1;\n    }}\n{}",
+        &FV_SOLUTION[..from],
+        &FV_SOLUTION[to..]
+    )
+}
+
+/// transportProperties: interFoam's two phases and `sigma`, or multiphaseInterFoam's list of
+/// phases and a zero `sigmas` for every pair (the ISPH model has no surface tension).
+fn transport_properties(vof: &isph::scene::VofReference, blocks: &str, names: &[&str]) -> String {
+    let head = header("dictionary", "constant", "transportProperties");
+    let air = format!(
+        "air\n{{\n    transportModel Newtonian;\n    nu {};\n    rho {};\n}}\n",
+        vof.air_viscosity_m2_s, vof.air_density_kg_m3
+    );
+    if names.len() <= 2 {
+        return format!(
+            "{head}// mud: the scene's fluid, its stresses divided by rho (OpenFOAM's coefficients are kinematic)\n\
+             phases (mud air);\n\n{blocks}{air}\n// no surface tension: the ISPH model has none\nsigma 0;\n"
+        );
+    }
+    let mut sigmas = String::new();
+    for (i, a) in names.iter().enumerate() {
+        for b in &names[i + 1..] {
+            let _ = writeln!(sigmas, "    ({a} {b}) 0");
+        }
+    }
+    format!(
+        "{head}// the scene's phases, their stresses divided by rho (OpenFOAM's coefficients are kinematic), \
+         and air\nphases\n(\n{blocks}{air});\n\n// no surface tension: the ISPH model has none\nsigmas\n(\n{sigmas});\n"
+    )
+}
 
 // PCG/DIC for p_rgh: GAMG went wrong at the wall contact line with a cap nu0 >= 0.1 m^2/s
 // (measured here); a momentum predictor because the mud's viscous term dominates its momentum.
@@ -377,48 +527,86 @@ fn field_file(class: &str, name: &str, dims: &str, internal: &str, bc: &str) -> 
     )
 }
 
-/// Initial mud fraction of every cell, in OpenFOAM's cell order.
-fn alpha_field(scene: &Scene, l: &Layout) -> String {
-    let (xe, ye) = (l.x_edges(), l.y_edges());
-    let fraction = |ix: usize, iy: usize| -> f64 {
-        let (x0, x1, y0, y1) = (xe[ix], xe[ix + 1], ye[iy], ye[iy + 1]);
-        let area = (x1 - x0) * (y1 - y0);
-        let mut f = 0.0;
-        for r in &scene.fluid.regions {
-            f += match r {
-                Region::Rectangle {
-                    x_min_m,
-                    x_max_m,
-                    y_min_m,
-                    y_max_m,
-                } => {
-                    let w = (x1.min(*x_max_m) - x0.max(*x_min_m)).max(0.0);
-                    let h = (y1.min(*y_max_m) - y0.max(*y_min_m)).max(0.0);
-                    w * h / area
-                }
-                Region::Polygon { points_m } => {
-                    let poly: Vec<Vec2> = points_m.iter().map(|p| Vec2::new(p[0], p[1])).collect();
-                    let n = 16;
-                    let inside = (0..n * n)
-                        .filter(|k| {
-                            let q = Vec2::new(
-                                x0 + ((k % n) as f64 + 0.5) / n as f64 * (x1 - x0),
-                                y0 + ((k / n) as f64 + 0.5) / n as f64 * (y1 - y0),
-                            );
-                            point_in_polygon(q, &poly)
-                        })
-                        .count();
-                    inside as f64 / (n * n) as f64
-                }
-            };
-        }
-        f.clamp(0.0, 1.0)
-    };
+/// Initial volume fraction of each liquid in every cell, in OpenFOAM's cell order.
+///
+/// One liquid on a flat bed: exact areas for rectangles, 16 x 16 sub-samples for polygons (the
+/// committed references were made so). Otherwise 16 x 16 sub-samples per cell, each point taken
+/// by the last phase whose regions hold it (a phase replaces `fluid` where they overlap, as in
+/// the ISPH scene); points under a staircase bed do not count.
+fn volume_fractions(scene: &Scene, l: &Layout, phases: &[VofPhase]) -> Vec<Vec<f64>> {
     let order = l.cell_order();
-    let mut list = String::with_capacity(order.len() * 8);
-    let _ = write!(list, "nonuniform List<scalar>\n{}\n(\n", order.len());
-    for &(ix, iy) in &order {
-        let f = fraction(ix, iy);
+    let (xe, ye) = (l.x_edges(), l.y_edges());
+    if phases.len() == 1 && l.flat_bed() {
+        let cell = |ix: usize, iy: usize| [xe[ix], xe[ix + 1], ye[iy], ye[iy + 1]];
+        return vec![order
+            .iter()
+            .map(|&(ix, iy)| single_fluid_fraction(scene, cell(ix, iy)))
+            .collect()];
+    }
+    let n = 16;
+    let mut out = vec![vec![0.0; order.len()]; phases.len()];
+    for (c, &(ix, iy)) in order.iter().enumerate() {
+        let mut count = vec![0usize; phases.len()];
+        let mut counted = 0usize;
+        for k in 0..n * n {
+            let x = xe[ix] + ((k % n) as f64 + 0.5) / n as f64 * (xe[ix + 1] - xe[ix]);
+            let y = ye[iy] + ((k / n) as f64 + 0.5) / n as f64 * (ye[iy + 1] - ye[iy]);
+            let q = Vec2::new(x, y);
+            match phases.iter().rposition(|ph| ph.regions.iter().any(|r| r.contains(q))) {
+                Some(p) => count[p] += 1,
+                // the part of a kept cell under a staircase bed is solid, neither liquid nor air
+                None if y < l.bed_at(x) => continue,
+                None => {}
+            }
+            counted += 1;
+        }
+        for (p, &m) in count.iter().enumerate() {
+            out[p][c] = if counted == 0 { 0.0 } else { m as f64 / counted as f64 };
+        }
+    }
+    out
+}
+
+/// The one-fluid, flat-bed fraction of the cell [x0, x1] x [y0, y1].
+fn single_fluid_fraction(scene: &Scene, [x0, x1, y0, y1]: [f64; 4]) -> f64 {
+    let area = (x1 - x0) * (y1 - y0);
+    let mut f = 0.0;
+    for r in &scene.fluid.regions {
+        f += match r {
+            Region::Rectangle {
+                x_min_m,
+                x_max_m,
+                y_min_m,
+                y_max_m,
+            } => {
+                let w = (x1.min(*x_max_m) - x0.max(*x_min_m)).max(0.0);
+                let h = (y1.min(*y_max_m) - y0.max(*y_min_m)).max(0.0);
+                w * h / area
+            }
+            Region::Polygon { .. } => {
+                let n = 16;
+                let inside = (0..n * n)
+                    .filter(|k| {
+                        let q = Vec2::new(
+                            x0 + ((k % n) as f64 + 0.5) / n as f64 * (x1 - x0),
+                            y0 + ((k / n) as f64 + 0.5) / n as f64 * (y1 - y0),
+                        );
+                        r.contains(q)
+                    })
+                    .count();
+                inside as f64 / (n * n) as f64
+            }
+        };
+    }
+    f.clamp(0.0, 1.0)
+}
+
+/// The `alpha.<name>` file of the given cell fractions; at the open top air comes in, so the
+/// inflow value is 1 for air and 0 for a liquid.
+fn alpha_file(name: &str, fractions: &[f64], inflow: f64) -> String {
+    let mut list = String::with_capacity(fractions.len() * 8);
+    let _ = write!(list, "nonuniform List<scalar>\n{}\n(\n", fractions.len());
+    for &f in fractions {
         let _ = writeln!(
             list,
             "{}",
@@ -430,5 +618,12 @@ fn alpha_field(scene: &Scene, l: &Layout) -> String {
         );
     }
     list.push(')');
-    field_file("volScalarField", "alpha.mud", "[0 0 0 0 0 0 0]", &list, ALPHA_BC)
+    let bc = ALPHA_BC.replace("uniform 0", &format!("uniform {inflow}"));
+    field_file(
+        "volScalarField",
+        &format!("alpha.{name}"),
+        "[0 0 0 0 0 0 0]",
+        &list,
+        &bc,
+    )
 }

@@ -1,7 +1,14 @@
 //! The VOF mesh of a scene: a 2-D multi-block structured mesh on a tensor grid of break lines.
 //!
-//! The scene's one-sided walls must trace the left, bottom and right sides of a rectangle (the
-//! tank); its two-sided walls must be vertical plates (gates). The x break lines are the tank
+//! The scene's one-sided walls must trace a tank: a vertical left side, a bed and a vertical
+//! right side. The bed is flat or a polyline with x increasing (the landslide's slope). A sloped
+//! bed is a staircase: the mesh covers the tank's bounding box and the cells whose centre lies on
+//! or below the bed are removed by `subsetMesh`. A cell the bed cuts in half (a 45-degree slope
+//! through cell corners) thus goes to the wall, as a lattice site on a wall line goes to the wall
+//! in ISPH, so both solvers' fluid bodies shrink on a slope instead of the VOF one growing by
+//! half a cell per column. (A terrain-following mesh was tried first: its
+//! thin, 40-degree-skewed cells at the water line set off air currents of 1e6 m/s in the first
+//! step of multiphaseInterFoam). Two-sided walls must be vertical plates (gates), on a flat bed. The x break lines are the tank
 //! sides and each plate's two faces, the y break lines the bed, the top and each plate's lower and
 //! upper ends. Every rectangle between neighbouring break lines is one blockMesh block unless a
 //! plate fills it. Each interval gets round(length / cell) cells (at least one), so the mesh is a
@@ -25,6 +32,12 @@ pub struct Layout {
     pub solid: Vec<bool>,
     /// Thickness of the 2-D mesh in z [m] (one cell).
     pub dz: f64,
+    /// The bed as a polyline from the left side to the right one: x [m] and y [m] of its corners.
+    pub bed_x: Vec<f64>,
+    pub bed_y: Vec<f64>,
+    /// buried[iy * nx + ix]: the cell's centre lies on or below a sloped bed, so `subsetMesh`
+    /// removes it (a staircase bed); empty on a flat bed.
+    pub buried: Vec<bool>,
 }
 
 const EPS: f64 = 1e-9;
@@ -54,8 +67,10 @@ impl Layout {
                     .into(),
             });
         }
-        // every one-sided segment lies on the left, bottom or right side; together they cover them
-        let mut covered = [0.0f64; 3];
+        // every one-sided segment lies on the left or right side or on the bed, a polyline that
+        // runs from the left side to the right one with x increasing
+        let mut covered = [0.0f64; 2];
+        let mut bed_segments: Vec<([f64; 2], [f64; 2], usize)> = Vec::new();
         for (k, w) in scene.walls.iter().enumerate() {
             if w.solid_side == SolidSide::Both {
                 continue;
@@ -64,52 +79,92 @@ impl Layout {
                 let (a, b) = (s[0], s[1]);
                 if (a[0] - lo[0]).abs() < EPS && (b[0] - lo[0]).abs() < EPS {
                     covered[0] += (b[1] - a[1]).abs();
-                } else if (a[1] - lo[1]).abs() < EPS && (b[1] - lo[1]).abs() < EPS {
-                    covered[1] += (b[0] - a[0]).abs();
                 } else if (a[0] - hi[0]).abs() < EPS && (b[0] - hi[0]).abs() < EPS {
-                    covered[2] += (b[1] - a[1]).abs();
-                } else {
+                    covered[1] += (b[1] - a[1]).abs();
+                } else if (a[0] - b[0]).abs() < EPS {
                     return Err(unsupported(
                         k,
                         &format!(
-                            "segment ({}, {}) - ({}, {}) is not on the left, bottom or right side of \
-                             the tank [{}, {}] x [{}, {}]; the VOF mesh is a rectangle (tilt gravity \
-                             for a sloped bed)",
-                            a[0], a[1], b[0], b[1], lo[0], hi[0], lo[1], hi[1]
+                            "segment ({}, {}) - ({}, {}) is a vertical step inside the tank [{}, {}]; \
+                             the VOF bed must be a polyline with x increasing",
+                            a[0], a[1], b[0], b[1], lo[0], hi[0]
                         ),
                     ));
+                } else if a[0] < b[0] {
+                    bed_segments.push((a, b, k));
+                } else {
+                    bed_segments.push((b, a, k));
                 }
             }
         }
+        bed_segments.sort_by(|p, q| p.0[0].total_cmp(&q.0[0]));
+        let mut bed_x = vec![lo[0]];
+        let mut bed_y = Vec::new();
+        for &(a, b, k) in &bed_segments {
+            let x_last = *bed_x.last().expect("starts with the left side");
+            if (a[0] - x_last).abs() > EPS || bed_y.last().is_some_and(|&y: &f64| (y - a[1]).abs() > EPS) {
+                return Err(unsupported(
+                    k,
+                    &format!(
+                        "segment ({}, {}) - ({}, {}) does not continue the bed from x = {x_last} m: \
+                         a VOF tank has one bed from its left side to its right side and an open top",
+                        a[0], a[1], b[0], b[1]
+                    ),
+                ));
+            }
+            if bed_y.is_empty() {
+                bed_y.push(a[1]);
+            }
+            bed_x.push(b[0]);
+            bed_y.push(b[1]);
+        }
         let (width, height) = (hi[0] - lo[0], hi[1] - lo[1]);
-        if covered[1] < width - EPS || covered[0] < height - EPS || covered[2] < height - EPS {
+        let bed_end = *bed_x.last().expect("one point at least");
+        if bed_y.is_empty() || (bed_end - hi[0]).abs() > EPS {
             return Err(CaseError::Unsupported {
                 field: "walls".into(),
                 why: format!(
-                    "the one-sided walls cover {:.4} m of the left side, {:.4} m of the bed and {:.4} m \
-                     of the right side of the tank ({height} m high, {width} m long); a VOF case \
-                     needs all three closed",
-                    covered[0], covered[1], covered[2]
+                    "the bed of the tank covers x = {} to {bed_end} m of its {width} m length; a VOF \
+                     case needs it closed from side to side",
+                    lo[0]
                 ),
             });
         }
+        let (left, right) = (hi[1] - bed_y[0], hi[1] - bed_y[bed_y.len() - 1]);
+        if covered[0] < left - EPS || covered[1] < right - EPS {
+            return Err(CaseError::Unsupported {
+                field: "walls".into(),
+                why: format!(
+                    "the one-sided walls cover {:.4} m of the left side ({left} m above the bed) and \
+                     {:.4} m of the right side ({right} m above the bed) of the tank, {height} m high; \
+                     a VOF case needs both closed",
+                    covered[0], covered[1]
+                ),
+            });
+        }
+        let flat = bed_y.iter().all(|&y| (y - lo[1]).abs() < EPS);
+        let hi_bed = bed_y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let top = match scene.vof.as_ref().and_then(|v| v.top_m) {
-            Some(t) if t <= lo[1] + 4.0 * cell => {
+            Some(t) if t <= hi_bed + 4.0 * cell => {
                 return Err(CaseError::Unsupported {
                     field: "vof.top_m".into(),
-                    why: format!("{t} m leaves less than four cells above the bed at y = {} m", lo[1]),
+                    why: format!("{t} m leaves less than four cells above the bed at y = {hi_bed} m"),
                 })
             }
             Some(t) => t,
             None => hi[1],
         };
-        let mut xb = vec![lo[0], hi[0]];
+        // a flat bed's corners are not breaks: its mesh stays the one of a plain rectangle
+        let mut xb = if flat { vec![lo[0], hi[0]] } else { bed_x.clone() };
         let mut yb = vec![lo[1], top];
         // plates: vertical two-sided walls
         let mut plates = Vec::new();
         for (k, w) in scene.walls.iter().enumerate() {
             if w.solid_side != SolidSide::Both {
                 continue;
+            }
+            if !flat {
+                return Err(unsupported(k, "a plate needs a flat bed in a VOF case"));
             }
             let x = w.points_m[0][0];
             if w.points_m.iter().any(|p| (p[0] - x).abs() > EPS) {
@@ -154,14 +209,37 @@ impl Layout {
                     .any(|&(x0, x1, y0, y1)| xm > x0 && xm < x1 && ym > y0 && ym < y1);
             }
         }
-        Ok(Layout {
+        let mut layout = Layout {
             x_breaks: xb,
             y_breaks: yb,
             nx,
             ny,
             solid,
             dz: cell,
-        })
+            bed_x,
+            bed_y,
+            buried: Vec::new(),
+        };
+        if !flat {
+            let (xc, yc) = layout.centres();
+            layout.buried = yc
+                .iter()
+                .flat_map(|&y| xc.iter().map(move |&x| (x, y)))
+                // a centre on the bed (within rounding) is buried too: see the module doc
+                .map(|(x, y)| y <= layout.bed_at(x) + EPS)
+                .collect();
+        }
+        Ok(layout)
+    }
+
+    /// Height of the bed at x [m].
+    pub fn bed_at(&self, x: f64) -> f64 {
+        interpolate(&self.bed_x, &self.bed_y, x)
+    }
+
+    /// Whether the bed is flat (no cell is buried under it).
+    pub fn flat_bed(&self) -> bool {
+        self.buried.is_empty()
     }
 
     pub fn n_bx(&self) -> usize {
@@ -194,32 +272,51 @@ impl Layout {
         (axis(&self.x_breaks, &self.nx), axis(&self.y_breaks, &self.ny))
     }
 
-    /// Global (ix, iy) of each OpenFOAM cell, in the order blockMesh numbers them: block by block,
-    /// x fastest within a block.
+    /// Global (ix, iy) of each OpenFOAM cell, in the order blockMesh numbers them (block by block,
+    /// x fastest within a block), without the buried cells: `subsetMesh` keeps the order of the
+    /// cells it keeps.
     pub fn cell_order(&self) -> Vec<(usize, usize)> {
-        let offset = |n: &[usize]| -> Vec<usize> {
-            std::iter::once(0)
-                .chain(n.iter().scan(0, |s, &k| {
-                    *s += k;
-                    Some(*s)
-                }))
-                .collect()
-        };
-        let (ox, oy) = (offset(&self.nx), offset(&self.ny));
+        let (ox, oy) = (offsets(&self.nx), offsets(&self.ny));
+        let n_x: usize = self.nx.iter().sum();
         let mut out = Vec::new();
         for (bi, bj) in self.blocks() {
             for j in 0..self.ny[bj] {
                 for i in 0..self.nx[bi] {
-                    out.push((ox[bi] + i, oy[bj] + j));
+                    let (ix, iy) = (ox[bi] + i, oy[bj] + j);
+                    if !self.buried.get(iy * n_x + ix).copied().unwrap_or(false) {
+                        out.push((ix, iy));
+                    }
                 }
             }
         }
         out
     }
 
-    /// Number of cells.
+    /// Labels of the cells blockMesh makes that the case keeps (all but the buried ones), in
+    /// blockMesh's numbering: the cellSet `subsetMesh` is given.
+    pub fn kept_block_mesh_cells(&self) -> Vec<usize> {
+        let n_x: usize = self.nx.iter().sum();
+        let (ox, oy) = (offsets(&self.nx), offsets(&self.ny));
+        let mut out = Vec::new();
+        let mut label = 0;
+        for (bi, bj) in self.blocks() {
+            for j in 0..self.ny[bj] {
+                for i in 0..self.nx[bi] {
+                    let (ix, iy) = (ox[bi] + i, oy[bj] + j);
+                    if !self.buried.get(iy * n_x + ix).copied().unwrap_or(false) {
+                        out.push(label);
+                    }
+                    label += 1;
+                }
+            }
+        }
+        out
+    }
+
+    /// Number of cells of the case (after `subsetMesh`).
     pub fn n_cells(&self) -> usize {
-        self.blocks().map(|(bi, bj)| self.nx[bi] * self.ny[bj]).sum()
+        let all: usize = self.blocks().map(|(bi, bj)| self.nx[bi] * self.ny[bj]).sum();
+        all - self.buried.iter().filter(|&&b| b).count()
     }
 
     /// Cell edges of a global column or row index: (lower, upper) [m].
@@ -239,4 +336,105 @@ fn edges(b: &[f64], n: &[usize]) -> Vec<f64> {
         e.extend((1..=k).map(|i| if i == k { w[1] } else { w[0] + i as f64 * d }));
     }
     e
+}
+
+/// Index of the first cell of each interval.
+fn offsets(n: &[usize]) -> Vec<usize> {
+    std::iter::once(0)
+        .chain(n.iter().scan(0, |s, &k| {
+            *s += k;
+            Some(*s)
+        }))
+        .collect()
+}
+
+/// Piecewise-linear interpolation of (xs, ys) at x, held constant beyond the ends.
+fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    match xs.iter().position(|&xi| xi > x) {
+        None => ys[ys.len() - 1],
+        Some(0) => ys[0],
+        Some(k) => ys[k - 1] + (x - xs[k - 1]) / (xs[k] - xs[k - 1]) * (ys[k] - ys[k - 1]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene(walls: &str) -> Scene {
+        Scene::from_toml_str(&format!(
+            r#"
+name = "tank"
+[numerics]
+dx_m = 0.01
+t_end_s = 0.1
+time_step = {{ mode = "fixed", dt_s = 0.001 }}
+[fluid]
+density_kg_m3 = 1000.0
+rheology = {{ model = "inviscid" }}
+regions = [{{ shape = "rectangle", x_min_m = 0.5, x_max_m = 0.9, y_min_m = 0.1, y_max_m = 0.3 }}]
+[[walls]]
+points_m = {walls}
+solid_side = "right"
+[output]
+times_s = [0.05]
+"#
+        ))
+        .unwrap()
+    }
+
+    #[test]
+    fn a_sloped_bed_buries_the_cells_below_it() {
+        // a 45-degree slope from (0, 0.4) to (0.4, 0), then flat to x = 1; cells of 0.1 m
+        let l = Layout::from_scene(
+            &scene("[[0.0, 0.6], [0.0, 0.4], [0.4, 0.0], [1.0, 0.0], [1.0, 0.6]]"),
+            0.1,
+        )
+        .unwrap();
+        assert!(!l.flat_bed());
+        assert_eq!(l.x_breaks, [0.0, 0.4, 1.0]);
+        assert_eq!(l.y_breaks, [0.0, 0.6]);
+        // column k (centre 0.05 + 0.1 k) under the slope has the bed at 0.35 - 0.1 k: its rows
+        // with centres on or below that are buried, 4 - k of them for k < 4
+        let buried = l.buried.iter().filter(|&&b| b).count();
+        assert_eq!(buried, 4 + 3 + 2 + 1);
+        assert_eq!(l.n_cells(), 60 - 10);
+        assert_eq!(l.cell_order().len(), l.n_cells());
+        assert_eq!(l.kept_block_mesh_cells().len(), l.n_cells());
+        let (xc, yc) = l.centres();
+        assert!(l.cell_order().iter().all(|&(i, j)| yc[j] > l.bed_at(xc[i])));
+        // a bed through the cell centres buries them: column 0 loses its row at y = 0.35
+        assert!(!l.cell_order().contains(&(0, 3)) && l.cell_order().contains(&(0, 4)));
+        assert!((l.bed_at(0.2) - 0.2).abs() < 1e-12 && l.bed_at(0.7) == 0.0);
+    }
+
+    #[test]
+    fn a_flat_bed_keeps_the_rectangle() {
+        let l = Layout::from_scene(
+            &scene("[[0.0, 0.6], [0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [1.0, 0.6]]"),
+            0.1,
+        )
+        .unwrap();
+        assert!(l.flat_bed());
+        // the corner at x = 0.5 of a flat bed is no break line
+        assert_eq!(l.x_breaks, [0.0, 1.0]);
+        assert_eq!(l.n_cells(), 60);
+    }
+
+    #[test]
+    fn a_broken_bed_is_refused_naming_the_wall() {
+        for (walls, why) in [
+            (
+                "[[0.0, 0.6], [0.0, 0.0], [0.5, 0.0], [0.5, 0.1], [1.0, 0.1], [1.0, 0.6]]",
+                "vertical step",
+            ),
+            (
+                "[[0.0, 0.6], [0.0, 0.0], [1.0, 0.0], [1.0, 0.6], [0.0, 0.6]]",
+                "does not continue the bed",
+            ),
+        ] {
+            let e = Layout::from_scene(&scene(walls), 0.1).unwrap_err().to_string();
+            assert!(e.contains("walls[0]") && e.contains(why), "{e}");
+        }
+    }
 }

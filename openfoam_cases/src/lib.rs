@@ -1,11 +1,13 @@
-//! `openfoam_cases`: OpenFOAM interFoam (VOF, mud + air) cases generated from isph scene files,
-//! run and sampled into the same files the `isph` command writes, so that both solvers answer
-//! the same question and are compared like for like.
+//! `openfoam_cases`: OpenFOAM VOF cases generated from isph scene files (interFoam for mud + air,
+//! multiphaseInterFoam for several liquids + air), run and sampled into the same files the `isph`
+//! command writes, so that both solvers answer the same question and are compared like for like.
 //!
-//! - [`layout`]: the 2-D multi-block mesh of a scene (tank, plates);
+//! - [`layout`]: the 2-D multi-block mesh of a scene (tank, plates, a staircase bed);
 //! - [`case`]: the case dictionaries (OpenFOAM 1912, Debian's `openfoam` package);
-//! - [`run`]: blockMesh, checkMesh, interFoam (serial or decomposePar + mpirun), logs;
-//! - [`sample`]: the alpha = 0.5 isoline, the front, `summary.json`.
+//! - [`run`]: blockMesh (topoSet and subsetMesh for a staircase), checkMesh, the solver (serial
+//!   or decomposePar + mpirun), logs;
+//! - [`sample`]: the alpha = 0.5 isolines, the front, each phase's extent, the gauges,
+//!   `summary.json`.
 //!
 //! Only a scene with a `[vof]` table has a VOF case.
 

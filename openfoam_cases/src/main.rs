@@ -1,4 +1,4 @@
-//! `openfoam_cases write|run`: the interFoam case of an isph scene.
+//! `openfoam_cases write|run`: the OpenFOAM case (interFoam, or multiphaseInterFoam for several liquids) of an isph scene.
 
 use clap::{Args, Parser, Subcommand};
 use isph::scene::Scene;
@@ -8,7 +8,7 @@ use std::process::ExitCode;
 #[derive(Parser)]
 #[command(
     version,
-    about = "Generates, runs and samples OpenFOAM interFoam cases from isph scene files"
+    about = "Generates, runs and samples OpenFOAM interFoam and multiphaseInterFoam cases from isph scene files"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -28,14 +28,14 @@ struct CaseArgs {
     /// MPI processes (decomposePar + mpirun when > 1).
     #[arg(long, default_value_t = 1)]
     np: usize,
-    /// Largest interFoam time step [s]; default the scene's vof.max_dt_s.
+    /// Largest solver time step [s]; default the scene's vof.max_dt_s.
     #[arg(long)]
     max_dt: Option<f64>,
 }
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Writes a complete interFoam case for the scene.
+    /// Writes a complete OpenFOAM case for the scene.
     Write(CaseArgs),
     /// Writes the case into <out>/case, runs it and writes surface/, front.csv and summary.json
     /// into <out>, as the isph command does.
@@ -83,11 +83,12 @@ fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
     if live {
         let s = openfoam_cases::run::run(&scene, &out, cell, np)?;
         eprintln!(
-            "{}: {} cells, {} steps to t = {} s, interFoam {:.1} s, total {:.1} s wall; results in {}",
+            "{}: {} cells, {} steps to t = {} s, {} {:.1} s, total {:.1} s wall; results in {}",
             s.scene,
             s.cells,
             s.time_steps,
             s.end_time_s,
+            s.solver,
             s.execution_time_s,
             s.wall_time_s,
             out.display()

@@ -1,9 +1,10 @@
 //! Runs a generated case through OpenFOAM's utilities and extracts the isph-format results.
 //!
-//! Sequence: blockMesh, checkMesh, then interFoam (serial) or decomposePar, `mpirun -np N
-//! interFoam -parallel` and reconstructPar. Every utility writes `log.<utility>` in the case; a
+//! Sequence: blockMesh (on a staircase bed then topoSet, subsetMesh and 0.orig copied to 0),
+//! checkMesh, then the solver (interFoam, or multiphaseInterFoam for several liquids) serial or
+//! as decomposePar, `mpirun -np N <solver> -parallel` and reconstructPar. Every utility writes `log.<utility>` in the case; a
 //! utility that fails (non-zero exit or a FOAM FATAL message) stops the run with the failing log
-//! lines quoted. interFoam's progress is printed to stderr every 10 s.
+//! lines quoted. The solver's progress is printed to stderr every 10 s.
 
 use crate::case::{write_case, CaseInfo};
 use crate::sample;
@@ -26,12 +27,15 @@ pub struct VofSummary {
     pub processes: usize,
     pub time_steps: usize,
     pub end_time_s: f64,
-    /// interFoam's own ExecutionTime (CPU s of the master process).
+    /// The solver's own ExecutionTime (CPU s of the master process).
     pub execution_time_s: f64,
     /// Wall time of the whole run, meshing and sampling included [s].
     pub wall_time_s: f64,
     pub viscosity_model: String,
     pub nu0_m2_s: Option<f64>,
+    /// Volume of each liquid at the first written time [m^2 per m of span]; on a staircase bed
+    /// it differs from the scene's regions by up to half a cell per column along the bed.
+    pub initial_volumes_m2: std::collections::BTreeMap<String, f64>,
     pub final_front_m: f64,
     pub status: String,
 }
@@ -109,6 +113,47 @@ pub fn utility(
     Ok(text)
 }
 
+/// Meshes a written case: blockMesh; on a staircase bed topoSet, subsetMesh (the cells below the
+/// bed go, their faces join `walls`) and the fields moved from 0.orig to 0; then checkMesh, which
+/// must say "Mesh OK.". Returns checkMesh's log.
+pub fn mesh(case: &Path, info: &CaseInfo) -> Result<String, CaseError> {
+    utility(case, "blockMesh", "blockMesh", &[], None)?;
+    if !info.layout.flat_bed() {
+        utility(case, "topoSet", "topoSet", &[], None)?;
+        utility(
+            case,
+            "subsetMesh",
+            "subsetMesh",
+            &["kept", "-patch", "walls", "-overwrite"],
+            None,
+        )?;
+        copy_dir(&case.join("0.orig"), &case.join("0"))?;
+    }
+    let check = utility(case, "checkMesh", "checkMesh", &[], None)?;
+    if !check.contains("Mesh OK.") {
+        return Err(CaseError::Failed {
+            utility: "checkMesh".into(),
+            log: case.join("log.checkMesh"),
+            lines: check
+                .lines()
+                .filter(|l| l.contains("***"))
+                .collect::<Vec<_>>()
+                .join("\n"),
+        });
+    }
+    Ok(check)
+}
+
+/// Copies the files of directory `from` into `to` (created).
+fn copy_dir(from: &Path, to: &Path) -> Result<(), CaseError> {
+    std::fs::create_dir_all(to).map_err(|e| CaseError::io(to, e))?;
+    for e in std::fs::read_dir(from).map_err(|e| CaseError::io(from, e))? {
+        let e = e.map_err(|e| CaseError::io(from, e))?;
+        std::fs::copy(e.path(), to.join(e.file_name())).map_err(|err| CaseError::io(&e.path(), err))?;
+    }
+    Ok(())
+}
+
 fn last_time(log: &str) -> Option<f64> {
     log.lines()
         .rev()
@@ -122,40 +167,32 @@ pub fn run(scene: &Scene, out: &Path, cell: f64, np: usize) -> Result<VofSummary
     if case.exists() {
         std::fs::remove_dir_all(&case).map_err(|e| CaseError::io(&case, e))?;
     }
-    let surface = out.join("surface");
-    if surface.exists() {
-        // isolines of an earlier run at other times would be taken for this one's
-        std::fs::remove_dir_all(&surface).map_err(|e| CaseError::io(&surface, e))?;
+    for e in std::fs::read_dir(out).into_iter().flatten().flatten() {
+        let name = e.file_name().to_string_lossy().to_string();
+        if name == "surface" || name.starts_with("surface_") {
+            // isolines of an earlier run at other times would be taken for this one's
+            std::fs::remove_dir_all(e.path()).map_err(|err| CaseError::io(&e.path(), err))?;
+        }
+    }
+    for stale in ["phases.csv", "gauges.csv"] {
+        // written only for some scenes: one left by an earlier run would pass for this one's
+        let p = out.join(stale);
+        if p.exists() {
+            std::fs::remove_file(&p).map_err(|e| CaseError::io(&p, e))?;
+        }
     }
     let info = write_case(scene, cell, &case, np)?;
     let t_end = scene.numerics.t_end_s;
-    utility(&case, "blockMesh", "blockMesh", &[], None)?;
-    let check = utility(&case, "checkMesh", "checkMesh", &[], None)?;
-    if !check.contains("Mesh OK.") {
-        return Err(CaseError::Failed {
-            utility: "checkMesh".into(),
-            log: case.join("log.checkMesh"),
-            lines: check
-                .lines()
-                .filter(|l| l.contains("***"))
-                .collect::<Vec<_>>()
-                .join("\n"),
-        });
-    }
+    mesh(&case, &info)?;
+    let solver = info.solver.as_str();
     let log = if np > 1 {
         utility(&case, "decomposePar", "decomposePar", &[], None)?;
         let n = np.to_string();
-        let log = utility(
-            &case,
-            "interFoam",
-            "mpirun",
-            &["-np", &n, "interFoam", "-parallel"],
-            Some(t_end),
-        )?;
+        let log = utility(&case, solver, "mpirun", &["-np", &n, solver, "-parallel"], Some(t_end))?;
         utility(&case, "reconstructPar", "reconstructPar", &[], None)?;
         log
     } else {
-        utility(&case, "interFoam", "interFoam", &[], Some(t_end))?
+        utility(&case, solver, solver, &[], Some(t_end))?
     };
     let summary = extract(scene, &case, &info, out, &log, np, start)?;
     Ok(summary)
@@ -172,27 +209,83 @@ fn extract(
     start: Instant,
 ) -> Result<VofSummary, CaseError> {
     let n = info.layout.n_cells();
-    let mut front_rows = Vec::new();
+    let (mut front_rows, mut phase_rows, mut gauge_rows) = (Vec::new(), Vec::new(), Vec::new());
     let mut end_time = 0.0;
     let mut final_front = f64::NAN;
     let grid = sample::Grid::new(&info.layout);
-    for (t, dir) in sample::time_dirs(case)? {
-        let alpha = sample::read_scalar_field(&dir.join("alpha.mud"), n)?;
-        if alpha.iter().any(|a| !a.is_finite()) {
-            return Err(CaseError::Sample(format!("{}: alpha.mud is not finite", dir.display())));
+    let multi = info.phases.len() > 1;
+    let gauges = &scene.output.gauges_x_m;
+    let mut initial_volumes = std::collections::BTreeMap::new();
+    for (t, dir) in sample::time_dirs(case, &format!("alpha.{}", info.phases[0]))? {
+        // every liquid on the grid, and the liquid as a whole (the free surface is its 0.5 isoline)
+        let mut alphas = Vec::new();
+        for name in &info.phases {
+            let alpha = sample::read_scalar_field(&dir.join(format!("alpha.{name}")), n)?;
+            if alpha.iter().any(|a| !a.is_finite()) {
+                return Err(CaseError::Sample(format!(
+                    "{}: alpha.{name} is not finite",
+                    dir.display()
+                )));
+            }
+            alphas.push(grid.field(&alpha));
         }
-        let alpha = grid.field(&alpha);
+        if initial_volumes.is_empty() {
+            for (name, a) in info.phases.iter().zip(&alphas) {
+                initial_volumes.insert(name.clone(), grid.volume(a));
+            }
+        }
+        let liquid: Vec<f64> = if multi {
+            (0..alphas[0].len())
+                .map(|c| alphas.iter().map(|a| a[c]).sum())
+                .collect()
+        } else {
+            alphas[0].clone()
+        };
         // no mud on the bed (NaN) leaves the row out: front.csv holds numbers only
-        final_front = grid.front(&alpha);
+        final_front = grid.front(&liquid);
         if final_front.is_finite() {
             front_rows.push(vec![t, final_front]);
         }
-        end_time = t;
-        if scene.output.surface && scene.output.times_s.iter().any(|&o| (o - t).abs() < 1e-9) {
-            let lines = grid.isolines(&alpha);
-            let path = out.join("surface").join(format!("{}.csv", output::time_label(t)));
-            output::write_surface(&path, &lines).map_err(|e| CaseError::Write(e.to_string()))?;
+        if multi {
+            let mut row = vec![t];
+            for a in &alphas {
+                let e = grid.extent(a);
+                row.extend([e.x_min_m, e.x_max_m, e.y_max_m, e.thickness_m]);
+            }
+            phase_rows.push(row);
         }
+        end_time = t;
+        let output_time = scene.output.times_s.iter().any(|&o| (o - t).abs() < 1e-9);
+        if !gauges.is_empty() || (scene.output.surface && output_time) {
+            let lines = grid.isolines(&liquid);
+            if !gauges.is_empty() {
+                let mut row = vec![t];
+                row.extend(gauges.iter().map(|&x| isph::surface::elevation_at(&lines, x)));
+                gauge_rows.push(row);
+            }
+            if scene.output.surface && output_time {
+                let file = format!("{}.csv", output::time_label(t));
+                let path = out.join("surface").join(&file);
+                output::write_surface(&path, &lines).map_err(|e| CaseError::Write(e.to_string()))?;
+                if multi {
+                    // each liquid's own 0.5 isoline: its interfaces with the others and with air
+                    for (name, a) in info.phases.iter().zip(&alphas) {
+                        let path = out.join(format!("surface_{name}")).join(&file);
+                        output::write_surface(&path, &grid.isolines(a)).map_err(|e| CaseError::Write(e.to_string()))?;
+                    }
+                }
+            }
+        }
+    }
+    let table = |name: &str, header: Vec<String>, rows: &[Vec<f64>]| -> Result<(), CaseError> {
+        let header: Vec<&str> = header.iter().map(String::as_str).collect();
+        output::write_csv(&out.join(name), &header, rows).map_err(|e| CaseError::Write(e.to_string()))
+    };
+    if multi {
+        table("phases.csv", isph::run::phase_header(scene), &phase_rows)?;
+    }
+    if !gauges.is_empty() {
+        table("gauges.csv", isph::run::gauge_header(gauges), &gauge_rows)?;
     }
     let finished = (end_time - scene.numerics.t_end_s).abs() < 1e-9;
     output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &front_rows)
@@ -216,7 +309,7 @@ fn extract(
         .unwrap_or(f64::NAN);
     let summary = VofSummary {
         scene: scene.name.clone(),
-        solver: "interFoam".into(),
+        solver: info.solver.clone(),
         openfoam_version: version,
         cells: n,
         cell_m: info.cell_m,
@@ -227,6 +320,7 @@ fn extract(
         wall_time_s: start.elapsed().as_secs_f64(),
         viscosity_model: info.viscosity_model.clone(),
         nu0_m2_s: info.nu0_m2_s,
+        initial_volumes_m2: initial_volumes,
         final_front_m: final_front,
         status: if finished {
             "completed".into()
@@ -241,9 +335,10 @@ fn extract(
     output::write_atomic(&out.join("summary.json"), json.as_bytes()).map_err(|e| CaseError::Write(e.to_string()))?;
     if !finished {
         return Err(CaseError::Sample(format!(
-            "interFoam stopped at t = {end_time} s before t_end = {} s; see {}",
+            "{} stopped at t = {end_time} s before t_end = {} s; see {}",
+            info.solver,
             scene.numerics.t_end_s,
-            case.join("log.interFoam").display()
+            case.join(format!("log.{}", info.solver)).display()
         )));
     }
     Ok(summary)

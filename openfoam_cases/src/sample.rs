@@ -1,20 +1,21 @@
-//! Samples a finished interFoam case the way `isph` samples its particles, into the same files:
-//! `surface/t_<t>.csv` (the alpha = 0.5 isoline, marching squares on the cell centres, the
-//! contour stopping half a cell short of walls as the ISPH one stops dx/2 short) and `front.csv`
-//! (where alpha crosses 0.5 along the bottom row of cells, interpolated between centres).
+//! Samples a finished case the way `isph` samples its particles, into the same files:
+//! `surface/t_<t>.csv` (the 0.5 isoline of the liquid fraction, marching squares on the cell
+//! centres, the contour stopping half a cell short of walls as the ISPH one stops dx/2 short),
+//! `front.csv` (where it crosses 0.5 along the bottom row of cells, interpolated between
+//! centres), and for several liquids `phases.csv` (each phase's extent, [`Grid::extent`]).
 
 use crate::layout::Layout;
 use crate::CaseError;
 use isph::geometry::Vec2;
 use std::path::{Path, PathBuf};
 
-/// Numeric time directories of a case, sorted: (time [s], path).
-pub fn time_dirs(case: &Path) -> Result<Vec<(f64, PathBuf)>, CaseError> {
+/// Numeric time directories of a case that hold `field`, sorted: (time [s], path).
+pub fn time_dirs(case: &Path, field: &str) -> Result<Vec<(f64, PathBuf)>, CaseError> {
     let mut out = Vec::new();
     for e in std::fs::read_dir(case).map_err(|e| CaseError::io(case, e))? {
         let e = e.map_err(|e| CaseError::io(case, e))?;
         if let Some(t) = e.file_name().to_str().and_then(|n| n.parse::<f64>().ok()) {
-            if e.path().join("alpha.mud").is_file() {
+            if e.path().join(field).is_file() {
                 out.push((t, e.path()));
             }
         }
@@ -64,23 +65,30 @@ pub struct Grid {
     ny: usize,
     xc: Vec<f64>,
     yc: Vec<f64>,
+    /// Height of each row and width of each column of cells [m].
+    dy: Vec<f64>,
+    dx: Vec<f64>,
     right: f64,
 }
 
 impl Grid {
     pub fn new(layout: &Layout) -> Self {
         let (xc, yc) = layout.centres();
+        let dy = layout.y_edges().windows(2).map(|w| w[1] - w[0]).collect();
+        let dx = layout.x_edges().windows(2).map(|w| w[1] - w[0]).collect();
         Grid {
             order: layout.cell_order(),
             nx: xc.len(),
             ny: yc.len(),
             xc,
             yc,
+            dy,
+            dx,
             right: *layout.x_breaks.last().expect("two breaks at least"),
         }
     }
 
-    /// A cell field (OpenFOAM order) on the global grid, x fastest; NaN in plate cells.
+    /// A cell field (OpenFOAM order) on the global grid, x fastest; NaN in plate and buried cells.
     pub fn field(&self, values: &[f64]) -> Vec<f64> {
         let mut g = vec![f64::NAN; self.nx * self.ny];
         for (&(ix, iy), &a) in self.order.iter().zip(values) {
@@ -96,6 +104,44 @@ impl Grid {
         isph::surface::contour(&g, &masked, self.nx, self.ny, 0.5, |i, j| {
             Vec2::new(self.xc[i], self.yc[j])
         })
+    }
+
+    /// Volume of a gridded alpha field [m^2 per m of span]: sum of alpha times cell area.
+    pub fn volume(&self, g: &[f64]) -> f64 {
+        g.iter()
+            .enumerate()
+            .filter(|(_, a)| a.is_finite())
+            .map(|(k, a)| a * self.dx[k % self.nx] * self.dy[k / self.nx])
+            .sum()
+    }
+
+    /// The extent of one phase from its gridded alpha, as `isph` reports it in `phases.csv`:
+    /// x range and top of its 0.5 isolines, and the largest vertical thickness of a column,
+    /// sum(alpha dy). NaN where the phase has no isoline.
+    pub fn extent(&self, g: &[f64]) -> isph::diagnostics::PhaseExtent {
+        let mut e = isph::diagnostics::PhaseExtent {
+            x_min_m: f64::INFINITY,
+            x_max_m: f64::NEG_INFINITY,
+            y_max_m: f64::NEG_INFINITY,
+            thickness_m: 0.0,
+        };
+        for q in self.isolines(g).iter().flatten() {
+            e.x_min_m = e.x_min_m.min(q.x);
+            e.x_max_m = e.x_max_m.max(q.x);
+            e.y_max_m = e.y_max_m.max(q.y);
+        }
+        if !e.x_min_m.is_finite() {
+            (e.x_min_m, e.x_max_m, e.y_max_m) = (f64::NAN, f64::NAN, f64::NAN);
+        }
+        for i in 0..self.nx {
+            let column: f64 = (0..self.ny)
+                .map(|j| j * self.nx + i)
+                .filter(|&k| g[k].is_finite())
+                .map(|k| g[k] * self.dy[k / self.nx])
+                .sum();
+            e.thickness_m = e.thickness_m.max(column);
+        }
+        e
     }
 
     /// The front [m] of a gridded alpha field: the largest x at which alpha on the bottom row of
@@ -129,6 +175,9 @@ mod tests {
             ny: vec![5],
             solid: vec![false],
             dz: 0.1,
+            bed_x: vec![0.0, 1.0],
+            bed_y: vec![0.0, 0.0],
+            buried: Vec::new(),
         }
     }
 
