@@ -249,6 +249,7 @@ pub fn field_panels(
                 &pts,
                 (lo, hi),
                 extent,
+                &[],
             )?);
             writeln!(md, "![{key} {t}](figures/{key}_{name}_{label}.png)\n").unwrap();
         }

@@ -86,6 +86,13 @@ enum Command {
         data: Option<PathBuf>,
         #[arg(long)]
         quiet: bool,
+        /// The landslide's VOF reference: live multiphaseInterFoam when on PATH (auto), always
+        /// live, or the committed data/reference/landslide/.
+        #[arg(long, value_enum, default_value_t = compare::vof::VofMode::Auto)]
+        vof: compare::vof::VofMode,
+        /// MPI processes of a live VOF run.
+        #[arg(long, default_value_t = 2)]
+        np: usize,
     },
     /// Runs the stability suite (data/scenes/stability/) and writes <out>/stability.md and .csv;
     /// exits non-zero if any criterion fails.
@@ -208,11 +215,19 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Multiphase { out, data, quiet } => {
+        Command::Multiphase {
+            out,
+            data,
+            quiet,
+            vof,
+            np,
+        } => {
             let opts = compare::multiphase::Options {
                 out,
                 data: compare::cases::data_dir(data.as_deref()),
                 quiet,
+                vof,
+                np: np.max(1),
             };
             match compare::multiphase::run(&opts) {
                 Ok(r) => {

@@ -22,6 +22,10 @@ pub struct Options {
     /// The data directory (holds `scenes/multiphase/`).
     pub data: PathBuf,
     pub quiet: bool,
+    /// Where the landslide's VOF reference comes from.
+    pub vof: crate::vof::VofMode,
+    /// MPI processes of a live multiphaseInterFoam run.
+    pub np: usize,
 }
 
 /// What the run measured.
@@ -29,6 +33,8 @@ pub struct Options {
 pub struct Report {
     /// Froude numbers U / sqrt(g' H) of the heavy and the light front.
     pub lock_froude: (f64, f64),
+    /// The landslide against its VOF reference.
+    pub landslide: LandslideComparison,
     pub markdown: PathBuf,
     pub figures: Vec<PathBuf>,
 }
@@ -65,6 +71,88 @@ fn line(label: &str, points: Vec<(f64, f64)>, k: usize, style: Style) -> Series 
         style,
         color: PALETTE[k % PALETTE.len()],
     }
+}
+
+/// RMS and largest difference of series `a` from series `b` at a's times (b interpolated
+/// linearly; times outside b or NaN values skipped): (rms, max |difference|, points).
+pub fn history_difference(a: &[(f64, f64)], b: &[(f64, f64)]) -> (f64, f64, usize) {
+    let d: Vec<f64> = a
+        .iter()
+        .filter_map(|&(t, y)| crate::front::interpolate(b, t).map(|yb| y - yb))
+        .filter(|d| d.is_finite())
+        .collect();
+    if d.is_empty() {
+        return (f64::NAN, f64::NAN, 0);
+    }
+    let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
+    (rms, d.iter().map(|x| x.abs()).fold(0.0, f64::max), d.len())
+}
+
+/// The landslide of ISPH against VOF (both in the isph output format).
+#[derive(Debug, Clone, Default)]
+pub struct LandslideComparison {
+    /// Slide front (largest x of the slide) [m]: RMS and largest difference over the histories.
+    pub front_rms_m: f64,
+    pub front_max_m: f64,
+    /// Largest vertical slide thickness [m]: RMS difference.
+    pub thickness_rms_m: f64,
+    /// Each gauge: (x [m], RMS difference of the surface elevation [m], points).
+    pub gauges: Vec<(f64, f64, usize)>,
+    /// Each output time: (t [s], RMS height difference of the free surfaces [m], points).
+    pub surfaces: Vec<(f64, f64, usize)>,
+    /// The histories: ISPH and VOF slide fronts and thicknesses, (t, value).
+    pub front: [Vec<(f64, f64)>; 2],
+    pub thickness: [Vec<(f64, f64)>; 2],
+    /// Gauge elevations of ISPH and VOF, one series per gauge.
+    pub gauge_series: [Vec<Vec<(f64, f64)>>; 2],
+}
+
+/// Compares the ISPH landslide in `isph_dir` with the VOF result in `vof_dir`: the slide
+/// front and thickness from `phases.csv` (phase `slide`), the gauges of `gauges.csv`, the free
+/// surfaces at the common output times on a grid of `step` [m].
+pub fn compare_landslide(isph_dir: &Path, vof_dir: &Path, step: f64) -> Result<LandslideComparison, CompareError> {
+    let read = |dir: &Path, column: &str| -> Result<Vec<(f64, f64)>, CompareError> {
+        phase_series(&Dataset::read(&dir.join("phases.csv"))?, column)
+    };
+    let front = [read(isph_dir, "slide_x_max_m")?, read(vof_dir, "slide_x_max_m")?];
+    let thickness = [
+        read(isph_dir, "slide_thickness_m")?,
+        read(vof_dir, "slide_thickness_m")?,
+    ];
+    let (front_rms_m, front_max_m, _) = history_difference(&front[0], &front[1]);
+    let thickness_rms_m = history_difference(&thickness[0], &thickness[1]).0;
+    let (ga, gb) = (
+        Dataset::read(&isph_dir.join("gauges.csv"))?,
+        Dataset::read(&vof_dir.join("gauges.csv"))?,
+    );
+    let mut gauges = Vec::new();
+    let mut gauge_series = [Vec::new(), Vec::new()];
+    for name in ga.columns.iter().skip(1) {
+        let x: f64 = name
+            .strip_prefix("y_surface_x")
+            .and_then(|r| r.strip_suffix("_m"))
+            .and_then(|v| v.parse().ok())
+            .ok_or_else(|| CompareError::Read {
+                path: isph_dir.join("gauges.csv").display().to_string(),
+                message: format!("column {name} is not y_surface_x<x>_m"),
+            })?;
+        let (a, b) = (phase_series(&ga, name)?, phase_series(&gb, name)?);
+        let (rms, _, n) = history_difference(&a, &b);
+        gauges.push((x, rms, n));
+        gauge_series[0].push(a);
+        gauge_series[1].push(b);
+    }
+    let surfaces = crate::profile::compare_dirs(isph_dir, vof_dir, step)?;
+    Ok(LandslideComparison {
+        front_rms_m,
+        front_max_m,
+        thickness_rms_m,
+        gauges,
+        surfaces,
+        front,
+        thickness,
+        gauge_series,
+    })
 }
 
 /// Fluid particles (x, y, phase) of a VTU snapshot written by `isph`.
@@ -134,28 +222,72 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
     }
     let dx = scene.numerics.dx_m;
     let t0 = Instant::now();
-    let (s, _) = run_with(scene, &out, true)?;
+    let (s, _) = run_with(scene.clone(), &out, true)?;
     let slide_wall = t0.elapsed().as_secs_f64();
     let d = Dataset::read(&out.join("phases.csv"))?;
     let front = phase_series(&d, "slide_x_max_m")?;
     let thick = phase_series(&d, "slide_thickness_m")?;
     let water = phase_series(&d, "water_y_max_m")?;
+    if !opts.quiet {
+        eprintln!("[multiphase] landslide VOF reference ({:?})", opts.vof);
+    }
+    let vof = crate::vof::vof_result(&scene, &opts.data, &opts.out.join("landslide_vof"), opts.vof, opts.np)?;
+    let cmp = compare_landslide(&out, &vof.dir, 0.5 * dx)?;
     figures.extend(xy_chart(
         &opts.out.join("landslide_slide"),
-        "Landslide: slide front and largest vertical thickness",
+        "Landslide: slide front and largest vertical thickness, ISPH and VOF",
         "t [s]",
         "[m]",
         &[
-            line("slide front x", front.clone(), 0, Style::Line),
-            line("slide thickness", thick.clone(), 1, Style::Line),
+            line("ISPH slide front x", cmp.front[0].clone(), 0, Style::Markers),
+            line("VOF slide front x", cmp.front[1].clone(), 0, Style::Line),
+            line("ISPH slide thickness", cmp.thickness[0].clone(), 1, Style::Markers),
+            line("VOF slide thickness", cmp.thickness[1].clone(), 1, Style::Line),
         ],
     )?);
+    let mut gauge_lines = Vec::new();
+    for (k, &(x, _, _)) in cmp.gauges.iter().enumerate() {
+        gauge_lines.push(line(
+            &format!("ISPH x = {x} m"),
+            cmp.gauge_series[0][k].clone(),
+            k,
+            Style::Markers,
+        ));
+        gauge_lines.push(line(
+            &format!("VOF x = {x} m"),
+            cmp.gauge_series[1][k].clone(),
+            k,
+            Style::Line,
+        ));
+    }
     figures.extend(xy_chart(
-        &opts.out.join("landslide_water"),
-        "Landslide: highest point of the water surface",
+        &opts.out.join("landslide_gauges"),
+        "Landslide: water surface at the gauges, ISPH and VOF",
         "t [s]",
         "y [m]",
-        &[line("water surface top", water.clone(), 0, Style::Line)],
+        &gauge_lines,
+    )?);
+    let mut surface_lines = Vec::new();
+    for (k, &t) in scene.output.times_s.iter().enumerate().skip(1) {
+        for (solver, dir, style) in [
+            ("ISPH", out.as_path(), Style::Markers),
+            ("VOF", vof.dir.as_path(), Style::Line),
+        ] {
+            let lines = crate::profile::read_surface(dir, t)?;
+            surface_lines.push(line(
+                &format!("{solver} t = {t} s"),
+                crate::profile::profile(&lines, 0.0, 4.0, 0.02),
+                k,
+                style,
+            ));
+        }
+    }
+    figures.extend(xy_chart(
+        &opts.out.join("landslide_surfaces"),
+        "Landslide: free surface at the output times, ISPH and VOF",
+        "x [m]",
+        "y [m]",
+        &surface_lines,
     )?);
     let mut snaps: Vec<PathBuf> = std::fs::read_dir(out.join("fields"))
         .map_err(|e| CompareError::Read {
@@ -178,12 +310,21 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
                 message: "not a t_<time>.vtu name".into(),
             })?;
         let pts = snapshot(path)?;
+        // the VOF slide's interface and free surface over the particles, where it has them
+        let mut overlay = Vec::new();
+        for sub in ["surface_slide", "surface"] {
+            let file = vof.dir.join(sub).join(format!("{}.csv", isph::output::time_label(t)));
+            if file.is_file() {
+                overlay.extend(crate::profile::read_isolines(&file)?);
+            }
+        }
         figures.push(particle_chart(
             &opts.out.join(format!("landslide_t{:04}ms", (t * 1e3).round() as i64)),
-            &format!("Landslide at t = {t:.2} s: water (dark), slide (yellow)"),
+            &format!("Landslide at t = {t:.2} s: ISPH water (dark), slide (yellow); VOF interfaces (red)"),
             &pts,
             (0.0, 1.0),
             ((0.0, 4.0), (0.0, 2.0)),
+            &overlay,
         )?);
     }
     let last = |v: &[(f64, f64)]| v.last().map_or(f64::NAN, |p| p.1);
@@ -193,7 +334,8 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
          | t [s] | slide front [m] | slide thickness [m] | water surface top [m] |\n|---:|---:|---:|---:|",
         s.fluid_particles, dx, s.steps, slide_wall
     );
-    for k in (0..front.len()).step_by((front.len() / 10).max(1)) {
+    let every = (front.len() / 10).max(1);
+    for k in (0..front.len()).step_by(every).filter(|&k| k + 1 < front.len()) {
         let _ = writeln!(
             md,
             "| {:.2} | {:.3} | {:.3} | {:.3} |",
@@ -213,6 +355,22 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
             .collect::<Vec<_>>()
             .join("; ")
     );
+    let c = &cmp;
+    let _ = writeln!(
+        md,
+        "### Against the VOF reference\n\nmultiphaseInterFoam ({} reference, {} cells of {} m, {:.0} CPU-s): water, slide \
+         (Herschel-Bulkley, kinematic coefficients) and air; the slope a staircase of cells.\n\n\
+         | quantity | RMS difference ISPH - VOF | largest |\n|---|---:|---:|\n\
+         | slide front [m] | {:.4} | {:.4} |\n| slide thickness [m] | {:.4} | |",
+        vof.source, vof.cells, vof.cell_m, vof.execution_time_s, c.front_rms_m, c.front_max_m, c.thickness_rms_m
+    );
+    for &(x, rms, n) in &c.gauges {
+        let _ = writeln!(md, "| surface at gauge x = {x} m [m], {n} times | {rms:.4} | |");
+    }
+    for &(t, rms, n) in &c.surfaces {
+        let _ = writeln!(md, "| free surface at t = {t} s [m], {n} points | {rms:.4} | |");
+    }
+    let _ = writeln!(md);
     let _ = writeln!(md, "Figures:\n");
     for f in &figures {
         let _ = writeln!(md, "- {}", f.file_name().unwrap().to_string_lossy());
@@ -221,6 +379,7 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
     isph::output::write_atomic(&markdown, md.as_bytes())?;
     Ok(Report {
         lock_froude: fr,
+        landslide: cmp,
         markdown,
         figures,
     })

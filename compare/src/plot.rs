@@ -361,12 +361,15 @@ fn equal_scale_png(
 
 /// Particles as dots coloured by a value (viridis from `range.0` to `range.1`), axes in metres
 /// at equal scale, PNG only (a scatter of thousands of particles makes a heavy SVG).
+///
+/// `overlay` polylines (such as a VOF solution's isolines) are drawn over the particles in red.
 pub fn particle_chart(
     stem: &Path,
     title: &str,
     particles: &[(f64, f64, f64)],
     range: (f64, f64),
     extent: ((f64, f64), (f64, f64)),
+    overlay: &[Vec<(f64, f64)>],
 ) -> Result<PathBuf, CompareError> {
     let legend = format!("colour: {:.3e} (dark) to {:.3e} (yellow)", range.0, range.1);
     let span = (range.1 - range.0).max(1e-300);
@@ -376,6 +379,13 @@ pub fn particle_chart(
                 particles
                     .iter()
                     .map(|&(x, y, v)| Circle::new((x, y), 2, viridis((v - range.0) / span).filled())),
+            )
+            .map_err(|x| x.to_string())?;
+        chart
+            .draw_series(
+                overlay
+                    .iter()
+                    .map(|l| PathElement::new(l.clone(), RGBColor(220, 30, 30).stroke_width(2))),
             )
             .map(|_| ())
             .map_err(|x| x.to_string())
