@@ -98,26 +98,37 @@ fn every_vof_scene_gives_a_case_checkmesh_accepts() {
         let cells = format!("cells:            {}", info.layout.n_cells());
         assert!(log.contains(&cells), "{name}: expected '{cells}' in checkMesh's report");
         // the cell order the sampling assumes is the one blockMesh made
-        utility(
-            &dir,
-            "postProcess",
-            "postProcess",
-            &["-func", "writeCellCentres", "-time", "0"],
-            None,
-        )
-        .unwrap();
-        let c = read_centres(&dir.join("0").join("C"));
-        assert_eq!(c.len(), info.layout.n_cells(), "{name}");
-        let (xc, yc) = info.layout.centres();
-        for (k, (&(i, j), &(x, y))) in info.layout.cell_order().iter().zip(&c).enumerate() {
-            assert!(
-                (x - xc[i]).abs() < 1e-7 && (y - yc[j]).abs() < 1e-7,
-                "{name}: cell {k} is at ({x}, {y}), the layout puts ({i}, {j}) at ({}, {})",
-                xc[i],
-                yc[j]
-            );
-        }
+        cell_centres_match_the_layout(&dir, &info.layout, &name);
     }
+}
+
+/// The cell centres OpenFOAM reports for the meshed case in `dir` (writeCellCentres) are the
+/// layout's, one by one in the layout's order; returns them.
+fn cell_centres_match_the_layout(
+    dir: &std::path::Path,
+    layout: &openfoam_cases::layout::Layout,
+    name: &str,
+) -> Vec<(f64, f64)> {
+    utility(
+        dir,
+        "postProcess",
+        "postProcess",
+        &["-func", "writeCellCentres", "-time", "0"],
+        None,
+    )
+    .unwrap();
+    let c = read_centres(&dir.join("0").join("C"));
+    assert_eq!(c.len(), layout.n_cells(), "{name}");
+    let (xc, yc) = layout.centres();
+    for (k, (&(i, j), &(x, y))) in layout.cell_order().iter().zip(&c).enumerate() {
+        assert!(
+            (x - xc[i]).abs() < 1e-7 && (y - yc[j]).abs() < 1e-7,
+            "{name}: cell {k} is at ({x}, {y}), the layout puts ({i}, {j}) at ({}, {})",
+            xc[i],
+            yc[j]
+        );
+    }
+    c
 }
 
 /// The regular-jump gate at 5 mm cells through interFoam, sampled, against the committed coarse
@@ -287,24 +298,8 @@ fn a_sloped_bed_becomes_a_staircase_that_holds_each_phase() {
     }
     let log = openfoam_cases::run::mesh(&dir, &info).unwrap();
     assert!(log.contains(&format!("cells:            {}", l.n_cells())), "{log}");
-    utility(
-        &dir,
-        "postProcess",
-        "postProcess",
-        &["-func", "writeCellCentres", "-time", "0"],
-        None,
-    )
-    .unwrap();
-    let c = read_centres(&dir.join("0").join("C"));
-    assert_eq!(c.len(), l.n_cells());
-    let (xc, yc) = l.centres();
-    for (k, (&(i, j), &(x, y))) in l.cell_order().iter().zip(&c).enumerate() {
-        assert!(
-            (x - xc[i]).abs() < 1e-7 && (y - yc[j]).abs() < 1e-7,
-            "cell {k} is at ({x}, {y}), the layout puts ({i}, {j}) at ({}, {})",
-            xc[i],
-            yc[j]
-        );
+    let c = cell_centres_match_the_layout(&dir, l, "landslide_small");
+    for (k, &(x, y)) in c.iter().enumerate() {
         assert!(y > l.bed_at(x), "cell {k} at ({x}, {y}) is not above the bed");
     }
 }

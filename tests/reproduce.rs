@@ -28,8 +28,10 @@ fn quick_reproduce_writes_report_figures_and_tables() {
     // water: two front figures, PNG and SVG (4). Mud (quick: to 0.5 s): front, density error and
     // the surface against VOF, PNG and SVG (6), velocity vectors, pressure and turbulence
     // parameter at 0.2 and 0.4 s (6 PNG). Each gate: surface overlay and density error, PNG and
-    // SVG (4), and the three particle panels at 0.12 and 0.19 s (6 PNG).
-    assert_eq!(r.figures.len(), 4 + (6 + 6) + 2 * (4 + 6));
+    // SVG (4), and the three particle panels at 0.12 and 0.19 s (6 PNG). The landslide (quick:
+    // to 0.5 s): slide front and thickness, gauges and surfaces, PNG and SVG (6), and snapshots
+    // at 0, 0.25 and 0.5 s (3 PNG).
+    assert_eq!(r.figures.len(), 4 + (6 + 6) + 2 * (4 + 6) + (6 + 3));
     assert_eq!(r.profile_differences.len(), 4, "two gates at two times");
     for d in &r.profile_differences {
         assert!(d.rms_m.is_finite() && d.points > 100, "{d:?}");
@@ -58,11 +60,22 @@ fn quick_reproduce_writes_report_figures_and_tables() {
     // at the four times before 0.48 s
     assert_eq!(count("dambreak_mud", "front_error_of_travel"), 5);
     assert_eq!(count("dambreak_mud", "bound_minus_front"), 4);
+    // the landslide against its VOF reference: front and thickness over the history, four
+    // gauges, the surfaces at 0, 0.25 and 0.5 s
+    for q in [
+        "slide_front_rms",
+        "slide_front_max",
+        "slide_thickness_rms",
+        "gauge_x0.5m_surface_rms",
+    ] {
+        assert_eq!(count("landslide", q), 1, "landslide {q}");
+    }
+    assert_eq!(count("landslide", "surface_rms"), 3);
     assert!(r.errors.iter().all(|e| e.value.is_finite()), "every error is a number");
     let mut keys: Vec<_> = r
         .errors
         .iter()
-        .map(|e| (&e.scene, &e.reference, e.quantity, e.t.to_bits()))
+        .map(|e| (&e.scene, &e.reference, &e.quantity, e.t.to_bits()))
         .collect();
     keys.sort();
     let n = keys.len();

@@ -11,7 +11,7 @@ use std::path::Path;
 pub struct ErrorRow {
     pub scene: String,
     pub reference: String,
-    pub quantity: &'static str,
+    pub quantity: String,
     pub t: f64,
     pub value: f64,
     pub unit: &'static str,
@@ -23,7 +23,7 @@ pub fn frame(rows: &[ErrorRow]) -> Result<DataFrame, CompareError> {
     df!(
         "scene" => text(|r| &r.scene),
         "reference" => text(|r| &r.reference),
-        "quantity" => text(|r| r.quantity),
+        "quantity" => text(|r| r.quantity.as_str()),
         "t" => rows.iter().map(|r| r.t).collect::<Vec<_>>(),
         "value" => rows.iter().map(|r| r.value).collect::<Vec<_>>(),
         "unit" => text(|r| r.unit),
@@ -53,7 +53,7 @@ mod tests {
             ErrorRow {
                 scene: "gate_regular".into(),
                 reference: "VOF interFoam (committed)".into(),
-                quantity: "surface_rms",
+                quantity: "surface_rms".into(),
                 t: 0.12,
                 value: 0.0042,
                 unit: "m",
@@ -61,7 +61,7 @@ mod tests {
             ErrorRow {
                 scene: "dambreak_mud".into(),
                 reference: "Ritter bound".into(),
-                quantity: "bound_minus_front",
+                quantity: "bound_minus_front".into(),
                 t: 0.2,
                 value: 0.19,
                 unit: "m",

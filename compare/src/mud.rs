@@ -180,10 +180,10 @@ pub fn report(
     )
     .unwrap();
     let mut errors = Vec::new();
-    let row = |reference: String, quantity, t, value, unit| crate::errors::ErrorRow {
+    let row = |reference: String, quantity: &str, t, value, unit| crate::errors::ErrorRow {
         scene: "dambreak_mud".into(),
         reference,
-        quantity,
+        quantity: quantity.into(),
         t,
         value,
         unit,
@@ -291,7 +291,7 @@ pub fn report(
         errors.push(crate::errors::ErrorRow {
             scene: "dambreak_mud".into(),
             reference: format!("VOF interFoam ({source})"),
-            quantity: "isoline_front_error",
+            quantity: "isoline_front_error".into(),
             t,
             value: d,
             unit: "m",

@@ -213,6 +213,7 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
          | heavy (bottom) | {:.3} | 0.5 | 0.47-0.48 |\n| light (top) | {:.3} | 0.5 | 0.47-0.48 |\n",
         s.fluid_particles, s.steps, lock_wall, fr.0, fr.1
     );
+    let _ = writeln!(md, "![lock exchange fronts](lock_exchange_fronts.png)\n");
 
     // landslide
     let scene = load(opts, "landslide.toml")?;
@@ -220,21 +221,70 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
     if !opts.quiet {
         eprintln!("[multiphase] landslide");
     }
-    let dx = scene.numerics.dx_m;
-    let t0 = Instant::now();
     let (s, _) = run_with(scene.clone(), &out, true)?;
-    let slide_wall = t0.elapsed().as_secs_f64();
-    let d = Dataset::read(&out.join("phases.csv"))?;
-    let front = phase_series(&d, "slide_x_max_m")?;
-    let thick = phase_series(&d, "slide_thickness_m")?;
-    let water = phase_series(&d, "water_y_max_m")?;
     if !opts.quiet {
         eprintln!("[multiphase] landslide VOF reference ({:?})", opts.vof);
     }
     let vof = crate::vof::vof_result(&scene, &opts.data, &opts.out.join("landslide_vof"), opts.vof, opts.np)?;
-    let cmp = compare_landslide(&out, &vof.dir, 0.5 * dx)?;
+    let l = landslide_report(&scene, &out, &s, &vof, &opts.out, "")?;
+    md.push_str(&l.markdown);
+    figures.extend(l.figures);
+    let markdown = opts.out.join("multiphase.md");
+    isph::output::write_atomic(&markdown, md.as_bytes())?;
+    Ok(Report {
+        lock_froude: fr,
+        landslide: l.comparison,
+        markdown,
+        figures,
+    })
+}
+
+/// The landslide section of a report: figures and markdown.
+#[derive(Debug, Clone)]
+pub struct LandslideReport {
+    pub markdown: String,
+    pub figures: Vec<PathBuf>,
+    pub comparison: LandslideComparison,
+}
+
+/// The extent of a scene's walls [m]: ((x_min, x_max), (y_min, y_max)), y_max the VOF top
+/// where there is one.
+fn wall_extent(scene: &Scene) -> ((f64, f64), (f64, f64)) {
+    let pts = scene.walls.iter().flat_map(|w| w.points_m.iter());
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in pts {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let top = scene.vof.as_ref().and_then(|v| v.top_m).unwrap_or(hi[1]);
+    ((lo[0], hi[0]), (lo[1], top))
+}
+
+/// Compares the ISPH landslide in `run_dir` (its summary `s`) with the VOF result `vof`, draws
+/// the slide front and thickness, the gauges, the free surfaces and snapshots with the VOF
+/// interfaces into `figs`, and writes the section, linking figures as `<link_prefix><file>`.
+pub fn landslide_report(
+    scene: &Scene,
+    run_dir: &Path,
+    s: &isph::run::Summary,
+    vof: &crate::vof::VofResult,
+    figs: &Path,
+    link_prefix: &str,
+) -> Result<LandslideReport, CompareError> {
+    let mut figures = Vec::new();
+    let mut md = String::new();
+    let out = run_dir;
+    let dx = scene.numerics.dx_m;
+    let extent = wall_extent(scene);
+    let d = Dataset::read(&out.join("phases.csv"))?;
+    let front = phase_series(&d, "slide_x_max_m")?;
+    let thick = phase_series(&d, "slide_thickness_m")?;
+    let water = phase_series(&d, "water_y_max_m")?;
+    let cmp = compare_landslide(out, &vof.dir, 0.5 * dx)?;
     figures.extend(xy_chart(
-        &opts.out.join("landslide_slide"),
+        &figs.join("landslide_slide"),
         "Landslide: slide front and largest vertical thickness, ISPH and VOF",
         "t [s]",
         "[m]",
@@ -261,7 +311,7 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
         ));
     }
     figures.extend(xy_chart(
-        &opts.out.join("landslide_gauges"),
+        &figs.join("landslide_gauges"),
         "Landslide: water surface at the gauges, ISPH and VOF",
         "t [s]",
         "y [m]",
@@ -269,21 +319,18 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
     )?);
     let mut surface_lines = Vec::new();
     for (k, &t) in scene.output.times_s.iter().enumerate().skip(1) {
-        for (solver, dir, style) in [
-            ("ISPH", out.as_path(), Style::Markers),
-            ("VOF", vof.dir.as_path(), Style::Line),
-        ] {
+        for (solver, dir, style) in [("ISPH", out, Style::Markers), ("VOF", vof.dir.as_path(), Style::Line)] {
             let lines = crate::profile::read_surface(dir, t)?;
             surface_lines.push(line(
                 &format!("{solver} t = {t} s"),
-                crate::profile::profile(&lines, 0.0, 4.0, 0.02),
+                crate::profile::profile(&lines, extent.0 .0, extent.0 .1, dx),
                 k,
                 style,
             ));
         }
     }
     figures.extend(xy_chart(
-        &opts.out.join("landslide_surfaces"),
+        &figs.join("landslide_surfaces"),
         "Landslide: free surface at the output times, ISPH and VOF",
         "x [m]",
         "y [m]",
@@ -319,20 +366,20 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
             }
         }
         figures.push(particle_chart(
-            &opts.out.join(format!("landslide_t{:04}ms", (t * 1e3).round() as i64)),
+            &figs.join(format!("landslide_t{:04}ms", (t * 1e3).round() as i64)),
             &format!("Landslide at t = {t:.2} s: ISPH water (dark), slide (yellow); VOF interfaces (red)"),
             &pts,
             (0.0, 1.0),
-            ((0.0, 4.0), (0.0, 2.0)),
+            extent,
             &overlay,
         )?);
     }
     let last = |v: &[(f64, f64)]| v.last().map_or(f64::NAN, |p| p.1);
     let _ = writeln!(
         md,
-        "## Landslide\n\n`isph run data/scenes/multiphase/landslide.toml`: {} fluid particles (dx = {} m), {} steps, {:.0} s wall.\n\n\
+        "## Submarine landslide (`multiphase/{}.toml`)\n\nISPH: {} fluid particles (dx = {} m), {} steps, {:.0} s wall.\n\n\
          | t [s] | slide front [m] | slide thickness [m] | water surface top [m] |\n|---:|---:|---:|---:|",
-        s.fluid_particles, dx, s.steps, slide_wall
+        scene.name, s.fluid_particles, dx, s.steps, s.wall_time_s
     );
     let every = (front.len() / 10).max(1);
     for k in (0..front.len()).step_by(every).filter(|&k| k + 1 < front.len()) {
@@ -371,16 +418,13 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
         let _ = writeln!(md, "| free surface at t = {t} s [m], {n} points | {rms:.4} | |");
     }
     let _ = writeln!(md);
-    let _ = writeln!(md, "Figures:\n");
-    for f in &figures {
-        let _ = writeln!(md, "- {}", f.file_name().unwrap().to_string_lossy());
+    for f in figures.iter().filter(|f| f.extension().is_some_and(|e| e == "png")) {
+        let name = f.file_name().unwrap_or_default().to_string_lossy();
+        let _ = writeln!(md, "![{}]({link_prefix}{name})\n", name.trim_end_matches(".png"));
     }
-    let markdown = opts.out.join("multiphase.md");
-    isph::output::write_atomic(&markdown, md.as_bytes())?;
-    Ok(Report {
-        lock_froude: fr,
-        landslide: cmp,
-        markdown,
+    Ok(LandslideReport {
+        markdown: md,
         figures,
+        comparison: cmp,
     })
 }

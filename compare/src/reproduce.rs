@@ -130,7 +130,7 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         env!("CARGO_PKG_VERSION")
     )
     .unwrap();
-    writeln!(md, "Scope: the water cases of the ISPH core (tank at rest, two dam breaks), the mud dam break of the paper (case 4a) and mud under a gate (case 4b), the last two against OpenFOAM interFoam VOF references generated from the same scene files.\n").unwrap();
+    writeln!(md, "Scope: the water cases of the ISPH core (tank at rest, two dam breaks), the mud dam break of the paper (case 4a), mud under a gate (case 4b) and the submarine landslide (the paper's third case), the last three against OpenFOAM VOF references (interFoam, multiphaseInterFoam for the landslide) generated from the same scene files.\n").unwrap();
 
     // the tank at rest
     say(opts, "running hydrostatic.toml");
@@ -253,6 +253,31 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         profile_differences.extend(g.differences);
         summaries.push(s);
     }
+    // the submarine landslide, the paper's third case (issue 8), against multiphaseInterFoam
+    say(opts, "running multiphase/landslide.toml");
+    let scene = load_scene(&data, "multiphase/landslide.toml", opts.quick)?;
+    let vof = crate::vof::vof_result(
+        &scene,
+        &data,
+        &opts.out.join("vof").join("landslide"),
+        opts.vof,
+        opts.np,
+    )?;
+    say(opts, &format!("VOF reference of landslide: {}", vof.source));
+    vof_sources.push(("landslide".to_string(), vof.source));
+    let run_dir = opts.out.join("runs").join("landslide");
+    let (s, _) = run_with(scene.clone(), &run_dir, opts.quiet)?;
+    let l = crate::multiphase::landslide_report(&scene, &run_dir, &s, &vof, &figs, "figures/")?;
+    figures.extend(l.figures);
+    md.push_str(&l.markdown);
+    landslide_error_rows(
+        &mut errors,
+        &l.comparison,
+        &format!("VOF multiphaseInterFoam ({})", vof.source),
+        scene.numerics.t_end_s,
+    );
+    summaries.push(s);
+
     writeln!(
         md,
         "VOF references used: {}.\n",
@@ -287,7 +312,7 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     let water_rows = front_errors.iter().map(|(scene, e)| crate::errors::ErrorRow {
         scene: scene.clone(),
         reference: e.reference.clone(),
-        quantity: "front_relative_error_at_T",
+        quantity: "front_relative_error_at_T".into(),
         t: e.t_nondim,
         value: e.relative_error,
         unit: "1",
@@ -315,6 +340,35 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     })
 }
 
+/// Rows of errors.csv for the landslide against its VOF reference: the slide front and
+/// thickness over the whole history (t = the end time), each gauge, each output time's surface.
+fn landslide_error_rows(
+    errors: &mut Vec<crate::errors::ErrorRow>,
+    c: &crate::multiphase::LandslideComparison,
+    reference: &str,
+    t_end: f64,
+) {
+    let mut push = |quantity: String, t: f64, value: f64| {
+        errors.push(crate::errors::ErrorRow {
+            scene: "landslide".into(),
+            reference: reference.to_string(),
+            quantity,
+            t,
+            value,
+            unit: "m",
+        })
+    };
+    push("slide_front_rms".into(), t_end, c.front_rms_m);
+    push("slide_front_max".into(), t_end, c.front_max_m);
+    push("slide_thickness_rms".into(), t_end, c.thickness_rms_m);
+    for &(x, rms, _) in &c.gauges {
+        push(format!("gauge_x{x}m_surface_rms"), t_end, rms);
+    }
+    for &(t, rms, _) in &c.surfaces {
+        push("surface_rms".into(), t, rms);
+    }
+}
+
 /// Rows of errors.csv for surface differences against a VOF reference.
 fn surface_error_rows(
     errors: &mut Vec<crate::errors::ErrorRow>,
@@ -333,7 +387,7 @@ fn surface_error_rows(
             errors.push(crate::errors::ErrorRow {
                 scene: d.scene.clone(),
                 reference: format!("VOF interFoam ({source})"),
-                quantity,
+                quantity: quantity.into(),
                 t: d.t_s,
                 value,
                 unit,

@@ -389,6 +389,15 @@ pub struct Phase {
 /// Most phases a scene may have, `fluid` included.
 pub const MAX_PHASES: usize = 8;
 
+/// Where scene errors point for material k (`Scene::materials` order): `fluid` or `phases[k-1]`.
+pub fn material_field(k: usize) -> String {
+    if k == 0 {
+        "fluid".to_string()
+    } else {
+        format!("phases[{}]", k - 1)
+    }
+}
+
 /// One fluid of a scene as the solver sees it: phase 0 is `fluid`, then `phases` in order.
 #[derive(Debug, Clone, Copy)]
 pub struct Material<'a> {
@@ -817,11 +826,7 @@ impl Scene {
             ));
         }
         for (k, mat) in self.materials().iter().enumerate() {
-            let pre = if k == 0 {
-                "fluid".to_string()
-            } else {
-                format!("phases[{}]", k - 1)
-            };
+            let pre = material_field(k);
             if mat.name.trim().is_empty() {
                 return Err(invalid(&format!("{pre}.name"), "\"\"", "a non-empty string"));
             }
@@ -898,11 +903,7 @@ impl Scene {
             }
         }
         for (m, mat) in self.materials().iter().enumerate() {
-            let pre = if m == 0 {
-                "fluid".to_string()
-            } else {
-                format!("phases[{}]", m - 1)
-            };
+            let pre = material_field(m);
             if mat.regions.is_empty() {
                 return Err(invalid(&format!("{pre}.regions"), "[]", "at least one region"));
             }
@@ -1120,11 +1121,7 @@ impl Scene {
             .iter()
             .enumerate()
             .flat_map(|(m, mat)| {
-                let pre = if m == 0 {
-                    "fluid".to_string()
-                } else {
-                    format!("phases[{}]", m - 1)
-                };
+                let pre = material_field(m);
                 mat.regions
                     .iter()
                     .enumerate()

@@ -260,11 +260,7 @@ fn vof_phases(scene: &Scene) -> Result<Vec<VofPhase>, CaseError> {
         .iter()
         .enumerate()
         .map(|(k, m)| {
-            let field = if k == 0 {
-                "fluid".to_string()
-            } else {
-                format!("phases[{}]", k - 1)
-            };
+            let field = isph::scene::material_field(k);
             let name = if multi { m.name.to_string() } else { "mud".to_string() };
             let word = name.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
                 && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
