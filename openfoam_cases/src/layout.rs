@@ -6,13 +6,14 @@
 //! or below the bed are removed by `subsetMesh`. A cell the bed cuts in half (a 45-degree slope
 //! through cell corners) thus goes to the wall, as a lattice site on a wall line goes to the wall
 //! in ISPH, so both solvers' fluid bodies shrink on a slope instead of the VOF one growing by
-//! half a cell per column. (A terrain-following mesh was tried first: its
-//! thin, 40-degree-skewed cells at the water line set off air currents of 1e6 m/s in the first
-//! step of multiphaseInterFoam). Two-sided walls must be vertical plates (gates), on a flat bed. The x break lines are the tank
-//! sides and each plate's two faces, the y break lines the bed, the top and each plate's lower and
-//! upper ends. Every rectangle between neighbouring break lines is one blockMesh block unless a
-//! plate fills it. Each interval gets round(length / cell) cells (at least one), so the mesh is a
-//! tensor grid of cell centres with the plate cells left out, which is what the sampling contours.
+//! half a cell per column. (A terrain-following mesh was tried first: its thin,
+//! 40-degree-skewed cells at the water line set off air currents of 1e6 m/s in the first step
+//! of multiphaseInterFoam.) Two-sided walls must be vertical plates (gates), on a flat bed. The
+//! x break lines are the tank sides, the corners of a sloped bed and each plate's two faces, the
+//! y break lines the bed, the top and each plate's lower and upper ends. Every rectangle between
+//! neighbouring break lines is one blockMesh block unless a plate fills it. Each interval gets
+//! round(length / cell) cells (at least one), so the mesh is a tensor grid of cell centres with
+//! the plate and buried cells left out, which is what the sampling contours.
 
 use crate::CaseError;
 use isph::scene::{Scene, SolidSide};

@@ -2,9 +2,9 @@
 //!
 //! Sequence: blockMesh (on a staircase bed then topoSet, subsetMesh and 0.orig copied to 0),
 //! checkMesh, then the solver (interFoam, or multiphaseInterFoam for several liquids) serial or
-//! as decomposePar, `mpirun -np N <solver> -parallel` and reconstructPar. Every utility writes `log.<utility>` in the case; a
-//! utility that fails (non-zero exit or a FOAM FATAL message) stops the run with the failing log
-//! lines quoted. The solver's progress is printed to stderr every 10 s.
+//! as decomposePar, `mpirun -np N <solver> -parallel` and reconstructPar. Every utility writes
+//! `log.<utility>` in the case; a utility that fails (non-zero exit or a FOAM FATAL message)
+//! stops the run with the failing log lines quoted. The solver's progress is printed to stderr every 10 s.
 
 use crate::case::{write_case, CaseInfo};
 use crate::sample;
