@@ -87,11 +87,12 @@ fn herschel_bulkley_plug_flow_of_the_paper_mud() {
     let (l2, plug, vy) = profile_error(&sim, g, 25.0, 0.07, 0.5);
     eprintln!("Herschel-Bulkley y0 = 0.9 h: L2 / u_plug = {l2:.4}, plug {plug:.4} of exact, RMS v_y {vy:.2e}");
     // Measured at dx = 0.2 mm (5 particles across the 1 mm sheared layer), rho = 1.2: plug
-    // +3.8 % at t = 0.1 s (-0.2 % at 0.12 s: it still oscillates about the steady value), L2 6.2 %,
-    // nearly all of it in the sheared layer, which the kernel (support 0.52 mm) smears over half
-    // its width. The 3 % L2 is NOT met, and at dx = 0.1 mm the plug overshot by 66 % at
-    // 0.12 s (docs/method.md, open problem). These bounds (plug 5 %, L2 8 %) guard the present
-    // state against regressions; they do not claim the accuracy.
+    // +3.8 % at t = 0.1 s (-0.2 % at 0.12 s), L2 6.2 %, nearly all of it in the sheared layer.
+    // The 3 % L2 is NOT met, and this is not the discrete steady state: the outer third of
+    // the plug shears at the noise of the gradient estimate and yields below tau_B, and at ten
+    // times this density the plug runs to 1.39 u_plug by 1.5 s (docs/method.md, open problem).
+    // These bounds (plug 5 %, L2 8 %) guard the present state against regressions; they do not
+    // claim the accuracy.
     assert!((plug - 1.0).abs() < 0.05, "plug velocity {plug:.4} of exact");
     assert!(l2 < 0.08, "L2 error {l2:.4} of u_plug");
     assert!(vy < 0.05, "transverse velocity {vy:.3e} of u_plug");
