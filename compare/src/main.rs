@@ -15,6 +15,18 @@ struct Cli {
     command: Command,
 }
 
+/// Where the VOF references come from, for every command that uses them.
+#[derive(clap::Args)]
+struct VofArgs {
+    /// VOF references: live OpenFOAM runs (interFoam, multiphaseInterFoam for several liquids),
+    /// the committed ones in data/reference, or live when interFoam is on PATH.
+    #[arg(long, value_enum, default_value_t = compare::vof::VofMode::Auto)]
+    vof: compare::vof::VofMode,
+    /// MPI processes of a live OpenFOAM run (at least 1).
+    #[arg(long, default_value_t = 2)]
+    np: usize,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// RMS difference of the free-surface elevation of two result directories (isph or
@@ -38,13 +50,8 @@ enum Command {
         quick: bool,
         #[arg(long)]
         quiet: bool,
-        /// VOF references: live interFoam runs, the committed ones in data/reference, or live
-        /// when interFoam is on PATH.
-        #[arg(long, value_enum, default_value_t = compare::vof::VofMode::Auto)]
-        vof: compare::vof::VofMode,
-        /// MPI processes of a live interFoam run.
-        #[arg(long, default_value_t = 2)]
-        np: usize,
+        #[command(flatten)]
+        vof: VofArgs,
     },
     /// Convergence study of a scene: ISPH at each --dx, interFoam at each --cell (committed
     /// results where data/reference has them at that cell), errors against the finest VOF and
@@ -66,10 +73,8 @@ enum Command {
         out: Option<PathBuf>,
         #[arg(long)]
         data: Option<PathBuf>,
-        #[arg(long, value_enum, default_value_t = compare::vof::VofMode::Auto)]
-        vof: compare::vof::VofMode,
-        #[arg(long, default_value_t = 2)]
-        np: usize,
+        #[command(flatten)]
+        vof: VofArgs,
         /// interFoam's largest step for cells finer than the scene's [s].
         #[arg(long = "fine-max-dt", default_value_t = 1e-4)]
         fine_max_dt: f64,
@@ -86,13 +91,8 @@ enum Command {
         data: Option<PathBuf>,
         #[arg(long)]
         quiet: bool,
-        /// The landslide's VOF reference: live multiphaseInterFoam when on PATH (auto), always
-        /// live, or the committed data/reference/landslide/.
-        #[arg(long, value_enum, default_value_t = compare::vof::VofMode::Auto)]
-        vof: compare::vof::VofMode,
-        /// MPI processes of a live VOF run.
-        #[arg(long, default_value_t = 2)]
-        np: usize,
+        #[command(flatten)]
+        vof: VofArgs,
     },
     /// Runs the stability suite (data/scenes/stability/) and writes <out>/stability.md and .csv;
     /// exits non-zero if any criterion fails.
@@ -140,15 +140,14 @@ fn main() -> ExitCode {
             quick,
             quiet,
             vof,
-            np,
         } => {
             let opts = compare::reproduce::Options {
                 out,
                 data,
                 quick,
                 quiet,
-                vof,
-                np: np.max(1),
+                vof: vof.vof,
+                np: vof.np.max(1),
             };
             match compare::reproduce::reproduce(&opts) {
                 Ok(r) => {
@@ -169,7 +168,6 @@ fn main() -> ExitCode {
             out,
             data,
             vof,
-            np,
             fine_max_dt,
             quiet,
         } => {
@@ -196,8 +194,8 @@ fn main() -> ExitCode {
                     cells_m: cell,
                     out,
                     data: compare::cases::data_dir(data.as_deref()),
-                    vof,
-                    np: np.max(1),
+                    vof: vof.vof,
+                    np: vof.np.max(1),
                     fine_vof_max_dt_s: fine_max_dt,
                     quiet,
                 };
@@ -215,19 +213,13 @@ fn main() -> ExitCode {
                 }
             }
         }
-        Command::Multiphase {
-            out,
-            data,
-            quiet,
-            vof,
-            np,
-        } => {
+        Command::Multiphase { out, data, quiet, vof } => {
             let opts = compare::multiphase::Options {
                 out,
                 data: compare::cases::data_dir(data.as_deref()),
                 quiet,
-                vof,
-                np: np.max(1),
+                vof: vof.vof,
+                np: vof.np.max(1),
             };
             match compare::multiphase::run(&opts) {
                 Ok(r) => {

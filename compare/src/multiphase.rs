@@ -13,7 +13,6 @@ use isph::run::run_with;
 use isph::Scene;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// Options of `compare multiphase`.
 #[derive(Debug, Clone)]
@@ -179,9 +178,7 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
     if !opts.quiet {
         eprintln!("[multiphase] lock_exchange");
     }
-    let t0 = Instant::now();
     let (s, _) = run_with(scene, &out, true)?;
-    let lock_wall = t0.elapsed().as_secs_f64();
     let d = Dataset::read(&out.join("phases.csv"))?;
     let heavy = phase_series(&d, "heavy_x_max_m")?;
     let light = phase_series(&d, "light_x_min_m")?;
@@ -211,7 +208,7 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
         "## Lock exchange\n\n`isph run data/scenes/multiphase/lock_exchange.toml`: {} fluid particles, {} steps, {:.0} s wall.\n\n\
          | front | Froude U / sqrt(g' H), t = 1-3 s | Benjamin (1968) | Shin et al. (2004), measured |\n|---|---:|---:|---:|\n\
          | heavy (bottom) | {:.3} | 0.5 | 0.47-0.48 |\n| light (top) | {:.3} | 0.5 | 0.47-0.48 |\n",
-        s.fluid_particles, s.steps, lock_wall, fr.0, fr.1
+        s.fluid_particles, s.steps, s.wall_time_s, fr.0, fr.1
     );
     let _ = writeln!(md, "![lock exchange fronts](lock_exchange_fronts.png)\n");
 
@@ -278,11 +275,9 @@ pub fn landslide_report(
     let out = run_dir;
     let dx = scene.numerics.dx_m;
     let extent = wall_extent(scene);
-    let d = Dataset::read(&out.join("phases.csv"))?;
-    let front = phase_series(&d, "slide_x_max_m")?;
-    let thick = phase_series(&d, "slide_thickness_m")?;
-    let water = phase_series(&d, "water_y_max_m")?;
     let cmp = compare_landslide(out, &vof.dir, 0.5 * dx)?;
+    let (front, thick) = (&cmp.front[0], &cmp.thickness[0]);
+    let water = phase_series(&Dataset::read(&out.join("phases.csv"))?, "water_y_max_m")?;
     figures.extend(xy_chart(
         &figs.join("landslide_slide"),
         "Landslide: slide front and largest vertical thickness, ISPH and VOF",
@@ -336,27 +331,13 @@ pub fn landslide_report(
         "y [m]",
         &surface_lines,
     )?);
-    let mut snaps: Vec<PathBuf> = std::fs::read_dir(out.join("fields"))
-        .map_err(|e| CompareError::Read {
-            path: out.join("fields").display().to_string(),
-            message: e.to_string(),
-        })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "vtu") && p.to_string_lossy().contains("t_"))
-        .collect();
-    snaps.sort();
-    for path in &snaps {
-        // fields/t_0.2500.vtu: the time is in the name
-        let name = path.file_name().unwrap_or_default().to_string_lossy().to_string();
-        let t: f64 = name
-            .trim_start_matches("t_")
-            .trim_end_matches(".vtu")
-            .parse()
-            .map_err(|_| CompareError::Read {
-                path: path.display().to_string(),
-                message: "not a t_<time>.vtu name".into(),
-            })?;
-        let pts = snapshot(path)?;
+    // the VTU snapshots isph wrote at the output times of the run (up to its end time)
+    for &t in &scene.output.times_s {
+        let path = out.join("fields").join(format!("{}.vtu", isph::output::time_label(t)));
+        if !path.is_file() {
+            continue;
+        }
+        let pts = snapshot(&path)?;
         // the VOF slide's interface and free surface over the particles, where it has them
         let mut overlay = Vec::new();
         for sub in ["surface_slide", "surface"] {
@@ -393,8 +374,8 @@ pub fn landslide_report(
         md,
         "| {:.2} | {:.3} | {:.3} | {:.3} |\n\nPhases at the end: {}.\n",
         front.last().map_or(f64::NAN, |p| p.0),
-        last(&front),
-        last(&thick),
+        last(front),
+        last(thick),
         last(&water),
         s.phases
             .iter()

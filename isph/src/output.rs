@@ -56,14 +56,14 @@ fn tmp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.partial"))
 }
 
-/// A CSV table from a header and rows of numbers, written atomically.
-pub fn write_csv(path: &Path, header: &[&str], rows: &[Vec<f64>]) -> Result<(), OutputError> {
+/// A CSV table from a header (`&str` or `String` names) and rows of numbers, written atomically.
+pub fn write_csv<S: AsRef<str>>(path: &Path, header: &[S], rows: &[Vec<f64>]) -> Result<(), OutputError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let e = |e: csv::Error| OutputError::Io {
         path: path.to_path_buf(),
         source: std::io::Error::other(e.to_string()),
     };
-    w.write_record(header).map_err(e)?;
+    w.write_record(header.iter().map(AsRef::as_ref)).map_err(e)?;
     for r in rows {
         w.write_record(r.iter().map(|v| format!("{v:.9e}"))).map_err(e)?;
     }

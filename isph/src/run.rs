@@ -421,12 +421,10 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
     output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &st.front_rows)?;
     if sim.particles.is_multiphase() {
         let header = phase_header(&sim.scene);
-        let header: Vec<&str> = header.iter().map(String::as_str).collect();
         output::write_csv(&out.join("phases.csv"), &header, &st.phase_rows)?;
     }
     if !sim.scene.output.gauges_x_m.is_empty() {
         let header = gauge_header(&sim.scene.output.gauges_x_m);
-        let header: Vec<&str> = header.iter().map(String::as_str).collect();
         output::write_csv(&out.join("gauges.csv"), &header, &st.gauge_rows)?;
     }
     output::write_csv(

@@ -11,7 +11,7 @@ use crate::layout::Layout;
 use crate::CaseError;
 use isph::geometry::Vec2;
 use isph::rheology::Law;
-use isph::scene::{Region, Scene};
+use isph::scene::{Material, Region, Scene};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -241,19 +241,17 @@ fn write_interval(scene: &Scene) -> Result<f64, CaseError> {
     Ok(interval)
 }
 
-/// One liquid of the VOF case, from a scene material.
-struct VofPhase {
+/// One liquid of the VOF case: a scene material under the name the case gives it.
+struct VofPhase<'a> {
     /// Field and dictionary name: `mud` for a one-fluid scene, else the scene's phase name.
     name: String,
     /// Where errors point: `fluid` or `phases[k]`.
     field: String,
-    density_kg_m3: f64,
-    rheology: isph::scene::Rheology,
-    regions: Vec<Region>,
+    material: Material<'a>,
 }
 
 /// The liquids of the case, checked for names OpenFOAM takes as field names.
-fn vof_phases(scene: &Scene) -> Result<Vec<VofPhase>, CaseError> {
+fn vof_phases(scene: &Scene) -> Result<Vec<VofPhase<'_>>, CaseError> {
     let materials = scene.materials();
     let multi = materials.len() > 1;
     materials
@@ -276,9 +274,7 @@ fn vof_phases(scene: &Scene) -> Result<Vec<VofPhase>, CaseError> {
             Ok(VofPhase {
                 name,
                 field,
-                density_kg_m3: m.density_kg_m3,
-                rheology: m.rheology.clone(),
-                regions: m.regions.to_vec(),
+                material: *m,
             })
         })
         .collect()
@@ -295,8 +291,8 @@ pub fn solver_name(scene: &Scene) -> &'static str {
 
 /// A liquid's block of transportProperties: (model name, text, nu0).
 fn transport(ph: &VofPhase) -> Result<(String, String, Option<f64>), CaseError> {
-    let rho = ph.density_kg_m3;
-    let law = ph.rheology.law().ok_or_else(|| CaseError::Unsupported {
+    let rho = ph.material.density_kg_m3;
+    let law = ph.material.rheology.law().ok_or_else(|| CaseError::Unsupported {
         field: format!("{}.rheology", ph.field),
         why: "an inviscid fluid has no VOF counterpart here; give it a viscosity".into(),
     })?;
@@ -548,7 +544,10 @@ fn volume_fractions(scene: &Scene, l: &Layout, phases: &[VofPhase]) -> Vec<Vec<f
             let x = xe[ix] + ((k % n) as f64 + 0.5) / n as f64 * (xe[ix + 1] - xe[ix]);
             let y = ye[iy] + ((k / n) as f64 + 0.5) / n as f64 * (ye[iy + 1] - ye[iy]);
             let q = Vec2::new(x, y);
-            match phases.iter().rposition(|ph| ph.regions.iter().any(|r| r.contains(q))) {
+            match phases
+                .iter()
+                .rposition(|ph| ph.material.regions.iter().any(|r| r.contains(q)))
+            {
                 Some(p) => count[p] += 1,
                 // the part of a kept cell under a staircase bed is solid, neither liquid nor air
                 None if y < l.bed_at(x) => continue,

@@ -277,41 +277,36 @@ impl Layout {
     /// x fastest within a block), without the buried cells: `subsetMesh` keeps the order of the
     /// cells it keeps.
     pub fn cell_order(&self) -> Vec<(usize, usize)> {
-        let (ox, oy) = (offsets(&self.nx), offsets(&self.ny));
-        let n_x: usize = self.nx.iter().sum();
-        let mut out = Vec::new();
-        for (bi, bj) in self.blocks() {
-            for j in 0..self.ny[bj] {
-                for i in 0..self.nx[bi] {
-                    let (ix, iy) = (ox[bi] + i, oy[bj] + j);
-                    if !self.buried.get(iy * n_x + ix).copied().unwrap_or(false) {
-                        out.push((ix, iy));
-                    }
-                }
-            }
-        }
-        out
+        self.block_mesh_cells()
+            .filter(|&(_, kept)| kept)
+            .map(|(cell, _)| cell)
+            .collect()
     }
 
     /// Labels of the cells blockMesh makes that the case keeps (all but the buried ones), in
     /// blockMesh's numbering: the cellSet `subsetMesh` is given.
     pub fn kept_block_mesh_cells(&self) -> Vec<usize> {
-        let n_x: usize = self.nx.iter().sum();
+        self.block_mesh_cells()
+            .enumerate()
+            .filter(|(_, (_, kept))| *kept)
+            .map(|(label, _)| label)
+            .collect()
+    }
+
+    /// Every cell blockMesh makes, in its numbering (block by block, x fastest within a
+    /// block): its global (ix, iy) and whether the case keeps it (it is not buried).
+    fn block_mesh_cells(&self) -> impl Iterator<Item = ((usize, usize), bool)> + '_ {
         let (ox, oy) = (offsets(&self.nx), offsets(&self.ny));
-        let mut out = Vec::new();
-        let mut label = 0;
-        for (bi, bj) in self.blocks() {
-            for j in 0..self.ny[bj] {
-                for i in 0..self.nx[bi] {
-                    let (ix, iy) = (ox[bi] + i, oy[bj] + j);
-                    if !self.buried.get(iy * n_x + ix).copied().unwrap_or(false) {
-                        out.push(label);
-                    }
-                    label += 1;
-                }
-            }
-        }
-        out
+        let n_x: usize = self.nx.iter().sum();
+        self.blocks().flat_map(move |(bi, bj)| {
+            let (x0, y0) = (ox[bi], oy[bj]);
+            (0..self.ny[bj]).flat_map(move |j| {
+                (0..self.nx[bi]).map(move |i| {
+                    let (ix, iy) = (x0 + i, y0 + j);
+                    ((ix, iy), !self.buried.get(iy * n_x + ix).copied().unwrap_or(false))
+                })
+            })
+        })
     }
 
     /// Number of cells of the case (after `subsetMesh`).

@@ -278,7 +278,6 @@ fn extract(
         }
     }
     let table = |name: &str, header: Vec<String>, rows: &[Vec<f64>]| -> Result<(), CaseError> {
-        let header: Vec<&str> = header.iter().map(String::as_str).collect();
         output::write_csv(&out.join(name), &header, rows).map_err(|e| CaseError::Write(e.to_string()))
     };
     if multi {
