@@ -7,8 +7,10 @@
 //! - `surface/t_<t>.csv` (`x_m,y_m,polyline`): the colour-function 0.5 isoline;
 //! - `fields/t_<t>.vtu` and `fields/fields.pvd`: particle fields for ParaView (or meshio).
 
+use crate::config::{interval, invalid, SceneError};
 use crate::geometry::Vec2;
 use crate::particles::Particles;
+use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use vtkio::model::{
@@ -157,4 +159,65 @@ pub fn write_pvd(path: &Path, entries: &[(f64, String)]) -> Result<(), OutputErr
     }
     s.push_str("  </Collection>\n</VTKFile>\n");
     write_atomic(path, s.as_bytes())
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Times at which fields and free surfaces are written [s].
+    pub times_s: Vec<f64>,
+    /// Interval of the front and density-error histories [s]; default t_end / 200.
+    #[serde(default)]
+    pub history_interval_s: Option<f64>,
+    /// Interval of checkpoints in simulated time [s] (`checkpoints/t_<time>.json`, for
+    /// `isph run --resume`); default none.
+    #[serde(default)]
+    pub checkpoint_interval_s: Option<f64>,
+    /// Write VTU fields at the output times; default true.
+    #[serde(default = "crate::config::yes")]
+    pub vtu: bool,
+    /// Write the free-surface isoline at the output times; default true.
+    #[serde(default = "crate::config::yes")]
+    pub surface: bool,
+    /// x positions of water-surface gauges [m]: the elevation of the free surface there
+    /// (`surface::elevation_at`) at every history time, in `gauges.csv`; default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub gauges_x_m: Vec<f64>,
+}
+
+impl Output {
+    /// Checks the output schedule against the scene's end time [s].
+    pub fn validate(&self, t_end_s: f64) -> Result<(), SceneError> {
+        for (k, &t) in self.times_s.iter().enumerate() {
+            if !(t.is_finite() && t >= 0.0 && t <= t_end_s * (1.0 + 1e-12)) {
+                return Err(invalid(
+                    &format!("output.times_s[{k}]"),
+                    t,
+                    &format!("a time in [0, t_end_s = {t_end_s}]"),
+                ));
+            }
+            if k > 0 && t <= self.times_s[k - 1] {
+                return Err(invalid(&format!("output.times_s[{k}]"), t, "times in increasing order"));
+            }
+        }
+        if let Some(h) = self.history_interval_s {
+            interval("output.history_interval_s", h, t_end_s)?;
+        }
+        if let Some(c) = self.checkpoint_interval_s {
+            interval("output.checkpoint_interval_s", c, t_end_s)?;
+        }
+        if self.gauges_x_m.len() > 64 {
+            return Err(invalid("output.gauges_x_m", self.gauges_x_m.len(), "at most 64 gauges"));
+        }
+        for (k, &x) in self.gauges_x_m.iter().enumerate() {
+            if !(x.is_finite() && x.abs() <= 1e6) {
+                return Err(invalid(
+                    &format!("output.gauges_x_m[{k}]"),
+                    x,
+                    "a finite position within 1e6 m",
+                ));
+            }
+        }
+        Ok(())
+    }
 }

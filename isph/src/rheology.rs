@@ -22,6 +22,7 @@
 //! shear rate 1/m as the yield term: K m^(1-n). This module does not depend on particles: the
 //! viscous stage evaluates it per particle from the shear rate of Eq. (26).
 
+use crate::config::{in_range, invalid, non_negative, positive, SceneError};
 use serde::{Deserialize, Serialize};
 
 /// How a yield stress (or a shear-thinning index) is kept finite at rest.
@@ -128,6 +129,176 @@ impl Law {
             Regularisation::BiViscosity { ratio } => (yield_part(tau_b, g) + power(g)).min(ratio * k),
             Regularisation::Cap { max_viscosity_pa_s } => (yield_part(tau_b, g) + power(g)).min(max_viscosity_pa_s),
         }
+    }
+}
+
+/// Constitutive law of the fluid.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Rheology {
+    /// No viscous term at all.
+    Inviscid,
+    /// tau = 2 mu S, Eq. (3) with constant viscosity.
+    Newtonian {
+        /// Dynamic viscosity mu [Pa s].
+        viscosity_pa_s: f64,
+    },
+    /// mu = K gamma_dot^(n-1).
+    PowerLaw {
+        /// Consistency K [Pa s^n].
+        consistency_pa_sn: f64,
+        /// Flow-behaviour index n [-].
+        index: f64,
+        /// Default: Papanastasiou-consistent plateau with m = 100 s (Newtonian below 0.01 1/s).
+        #[serde(default = "default_regularisation")]
+        regularisation: Regularisation,
+    },
+    /// mu = tau_B / gamma_dot + mu_B (Herschel-Bulkley with n = 1).
+    Bingham {
+        /// Yield stress tau_B [Pa].
+        yield_stress_pa: f64,
+        /// Plastic viscosity mu_B [Pa s].
+        plastic_viscosity_pa_s: f64,
+        #[serde(default = "default_regularisation")]
+        regularisation: Regularisation,
+    },
+    /// mu = tau_B / gamma_dot + K gamma_dot^(n-1), Eq. (27).
+    HerschelBulkley {
+        /// Yield stress tau_B [Pa].
+        yield_stress_pa: f64,
+        /// Consistency K (the paper's mu_B) [Pa s^n].
+        consistency_pa_sn: f64,
+        /// Flow-behaviour index n [-] (Table 1's column "K").
+        index: f64,
+        /// Default Papanastasiou with m = 100 s: the regularised yield stress is within 1 % of
+        /// tau_B above gamma_dot = 0.046 1/s; the plateau is tau_B m.
+        #[serde(default = "default_regularisation")]
+        regularisation: Regularisation,
+    },
+}
+
+/// Papanastasiou with m = 100 s.
+pub fn default_regularisation() -> Regularisation {
+    Regularisation::Papanastasiou { m_s: 100.0 }
+}
+
+impl Rheology {
+    /// The constitutive law, or None for an inviscid fluid.
+    pub fn law(&self) -> Option<Law> {
+        Some(match *self {
+            Rheology::Inviscid => return None,
+            Rheology::Newtonian { viscosity_pa_s } => Law::Newtonian {
+                mu_pa_s: viscosity_pa_s,
+            },
+            Rheology::PowerLaw {
+                consistency_pa_sn,
+                index,
+                regularisation,
+            } => Law::PowerLaw {
+                k: consistency_pa_sn,
+                n: index,
+                reg: regularisation,
+            },
+            Rheology::Bingham {
+                yield_stress_pa,
+                plastic_viscosity_pa_s,
+                regularisation,
+            } => Law::HerschelBulkley {
+                tau_b: yield_stress_pa,
+                k: plastic_viscosity_pa_s,
+                n: 1.0,
+                reg: regularisation,
+            },
+            Rheology::HerschelBulkley {
+                yield_stress_pa,
+                consistency_pa_sn,
+                index,
+                regularisation,
+            } => Law::HerschelBulkley {
+                tau_b: yield_stress_pa,
+                k: consistency_pa_sn,
+                n: index,
+                reg: regularisation,
+            },
+        })
+    }
+}
+
+impl Rheology {
+    /// Checks the law's parameters; `pre` is the material's field path (`fluid`, `phases[k]`).
+    pub fn validate(&self, pre: &str) -> Result<(), SceneError> {
+        let index = |n: f64| in_range(&format!("{pre}.rheology.index"), n, 0.05, 2.0);
+        match self {
+            Rheology::Inviscid => {}
+            Rheology::Newtonian { viscosity_pa_s } => {
+                positive(&format!("{pre}.rheology.viscosity_pa_s"), *viscosity_pa_s)?;
+            }
+            Rheology::PowerLaw {
+                consistency_pa_sn,
+                index: n,
+                regularisation,
+            } => {
+                positive(&format!("{pre}.rheology.consistency_pa_sn"), *consistency_pa_sn)?;
+                index(*n)?;
+                regularisation.validate(pre)?;
+            }
+            Rheology::Bingham {
+                yield_stress_pa,
+                plastic_viscosity_pa_s,
+                regularisation,
+            } => {
+                non_negative(&format!("{pre}.rheology.yield_stress_pa"), *yield_stress_pa)?;
+                positive(
+                    &format!("{pre}.rheology.plastic_viscosity_pa_s"),
+                    *plastic_viscosity_pa_s,
+                )?;
+                regularisation.validate(pre)?;
+            }
+            Rheology::HerschelBulkley {
+                yield_stress_pa,
+                consistency_pa_sn,
+                index: n,
+                regularisation,
+            } => {
+                non_negative(&format!("{pre}.rheology.yield_stress_pa"), *yield_stress_pa)?;
+                positive(&format!("{pre}.rheology.consistency_pa_sn"), *consistency_pa_sn)?;
+                index(*n)?;
+                regularisation.validate(pre)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Regularisation {
+    /// Checks the parameters; `pre` is the material's field path.
+    pub fn validate(&self, pre: &str) -> Result<(), SceneError> {
+        match *self {
+            Regularisation::Papanastasiou { m_s } => {
+                positive(&format!("{pre}.rheology.regularisation.m_s"), m_s)?;
+                if m_s > 1e8 {
+                    return Err(invalid(
+                        &format!("{pre}.rheology.regularisation.m_s"),
+                        m_s,
+                        "at most 1e8 s",
+                    ));
+                }
+            }
+            Regularisation::BiViscosity { ratio } => {
+                if !(ratio.is_finite() && ratio > 1.0) {
+                    return Err(invalid(
+                        &format!("{pre}.rheology.regularisation.ratio"),
+                        ratio,
+                        "a finite number > 1",
+                    ));
+                }
+            }
+            Regularisation::Cap { max_viscosity_pa_s } => positive(
+                &format!("{pre}.rheology.regularisation.max_viscosity_pa_s"),
+                max_viscosity_pa_s,
+            )?,
+        }
+        Ok(())
     }
 }
 

@@ -3,35 +3,30 @@
 //! Every table rejects unknown keys, every required key must be present, and every value is
 //! checked against the range it may take; an error names the field, the value and what is
 //! allowed. A scene declares the physics it needs (viscosity, shifting, periodicity, outputs) and
-//! the time step is assembled from exactly those parts.
+//! the time step is assembled from exactly those parts (`simulation::stages`).
+//!
+//! This module reads the file and composes the tables; each table's type and its checks live
+//! beside the physics it configures (`config` lists where), and are re-exported here.
 
-use crate::kernel::KernelKind;
-use crate::rheology::{Law, Regularisation};
+pub use crate::boundary::config::{Periodic, SolidSide, Wall, WallSlip, WallVelocity};
+pub use crate::config::{SceneError, MAX_COORDINATE_M};
+pub use crate::kernel::KernelKind;
+pub use crate::material::{material_field, Material, MAX_PHASES};
+pub use crate::output::Output;
+pub use crate::pressure::config::{
+    FreeSurfaceSettings, PreconditionerKind, PressureSettings, PressureSolverKind, SurfacePressure, AMG_MIN_UNKNOWNS,
+};
+pub use crate::region::Region;
+pub use crate::rheology::{default_regularisation, Rheology};
+pub use crate::shifting::Shifting;
+pub use crate::timestep::{TimeStep, MAX_CFL};
+pub use crate::turbulence::Turbulence;
+pub use crate::viscosity::config::{PairRate, ViscosityMode, ViscositySettings, ViscousOperator};
+pub use crate::vof::VofReference;
+
+use crate::config::{in_range, invalid, positive};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-/// Errors while reading a scene.
-#[derive(Debug, thiserror::Error)]
-pub enum SceneError {
-    #[error("cannot read scene file {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
-    #[error("scene file {path} is not a valid scene:\n{message}")]
-    Parse { path: PathBuf, message: String },
-    #[error("scene field `{field}` = {value} is not allowed: {allowed}")]
-    Invalid {
-        field: String,
-        value: String,
-        allowed: String,
-    },
-}
-
-fn invalid(field: &str, value: impl std::fmt::Display, allowed: &str) -> SceneError {
-    SceneError::Invalid {
-        field: field.to_string(),
-        value: value.to_string(),
-        allowed: allowed.to_string(),
-    }
-}
 
 /// A complete scene.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -69,69 +64,6 @@ pub struct Scene {
     pub vof: Option<VofReference>,
 }
 
-/// Settings of the interFoam case `openfoam_cases` generates from a scene: the mesh, the second
-/// phase (air) and the time-step control. The fluid, walls, gravity, end and output times come
-/// from the rest of the scene, so both solvers answer the same question.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct VofReference {
-    /// Default (square) cell size of the VOF mesh [m]; `--cell` overrides it.
-    pub cell_m: f64,
-    /// Top of the VOF domain, an open atmosphere [m]; default the highest wall point.
-    #[serde(default)]
-    pub top_m: Option<f64>,
-    /// Density of the air phase [kg/m^3]; default 1.
-    #[serde(default = "default_air_density")]
-    pub air_density_kg_m3: f64,
-    /// Kinematic viscosity of the air phase [m^2/s]; default 1.48e-5.
-    #[serde(default = "default_air_nu")]
-    pub air_viscosity_m2_s: f64,
-    /// Largest Courant number, for both maxCo and maxAlphaCo; default 0.5.
-    #[serde(default = "default_max_courant")]
-    pub max_courant: f64,
-    /// Largest time step of interFoam [s]; default 1e-3 (the paper's ISPH step). The paper's mud
-    /// on 1.25 mm cells needs 1e-4: a first step of 2.3e-4 s set off 18 m/s currents at the
-    /// contact lines of the walls (measured; 2.5 mm cells run at 1e-3).
-    #[serde(default = "default_vof_max_dt")]
-    pub max_dt_s: f64,
-    /// Interval at which alpha is written for the front history [s]; default
-    /// `output.history_interval_s`, else t_end / 20.
-    #[serde(default)]
-    pub history_interval_s: Option<f64>,
-}
-
-fn default_air_density() -> f64 {
-    1.0
-}
-fn default_air_nu() -> f64 {
-    1.48e-5
-}
-fn default_vof_max_dt() -> f64 {
-    1e-3
-}
-fn default_max_courant() -> f64 {
-    0.5
-}
-
-/// Smagorinsky eddy viscosity, Eqs. (5)-(7) with the printed slips corrected:
-/// mu_t = rho (C_s l)^2 gamma_dot, l = sqrt(dx dy) = dx, C_s = constant (1 - exp(-(y+/25)^3)).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Turbulence {
-    Smagorinsky {
-        /// C_s away from walls; default 0.1 (the paper; range 0.094-0.2).
-        #[serde(default = "default_smagorinsky")]
-        constant: f64,
-        /// Van Driest-type damping of Eq. (7) near walls; default true.
-        #[serde(default = "yes")]
-        wall_damping: bool,
-    },
-}
-
-fn default_smagorinsky() -> f64 {
-    0.1
-}
-
 fn default_gravity() -> [f64; 2] {
     [0.0, -9.81]
 }
@@ -157,238 +89,8 @@ pub struct Numerics {
     pub viscosity: ViscositySettings,
 }
 
-/// How the viscous term is integrated in time.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum ViscosityMode {
-    /// Implicit for laws unbounded at rest (yield stress, shear thinning), explicit otherwise.
-    #[default]
-    Auto,
-    /// Forward Euler; the step obeys dt <= viscous_number rho h^2 / mu_max.
-    Explicit,
-    /// Backward Euler on the velocity with the viscosity of the step's start (needs the Morris
-    /// operator): unconditionally stable.
-    Implicit,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ViscositySettings {
-    #[serde(default)]
-    pub mode: ViscosityMode,
-    /// Relative residual tolerance of the implicit solve; default 1e-8.
-    #[serde(default = "default_tolerance")]
-    pub tolerance: f64,
-    #[serde(default = "default_max_iterations")]
-    pub max_iterations: usize,
-    /// Shear rate at which a pair of the Morris operator takes its law; default `face`.
-    #[serde(default)]
-    pub pair_rate: PairRate,
-    /// Velocity a no-slip wall particle shows the viscous term; default `shepard`.
-    #[serde(default)]
-    pub wall_velocity: WallVelocity,
-}
-
-impl Default for ViscositySettings {
-    fn default() -> Self {
-        Self {
-            mode: ViscosityMode::Auto,
-            tolerance: default_tolerance(),
-            max_iterations: default_max_iterations(),
-            pair_rate: PairRate::default(),
-            wall_velocity: WallVelocity::default(),
-        }
-    }
-}
-
-/// The shear rate of a pair i-j of the Morris operator, at which a non-Newtonian law gives the
-/// pair's viscosity (`viscosity::pair_gradient`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum PairRate {
-    /// The mean of the two particle gradients (Eq. 24) with its component along the pair
-    /// replaced by the pair's own difference (finite-volume face gradient). The default.
-    #[default]
-    Face,
-    /// The mean gradient rescaled so that it predicts the pair's own velocity difference: in a
-    /// unidirectional shear flow every pair sees its secant rate, so the kernel-smoothed rate
-    /// does not leak across a yield surface (measured on the paper-mud channel, docs/method.md).
-    Secant,
-}
-
-/// The velocity a no-slip wall particle w shows the viscous term of fluid particle i.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum WallVelocity {
-    /// Minus the Shepard mean of w's fluid neighbours (Adami et al. 2012), one value per wall
-    /// particle. The default.
-    #[default]
-    Shepard,
-    /// Per pair, v_w = -(d_w / d_i) v_i with the distances d of both particles from w's wall line
-    /// (Morris, Fox & Zhu 1997): a linear extrapolation through zero on the wall, implicit in
-    /// the viscous solve.
-    Pair,
-}
-
 fn default_h_over_dx() -> f64 {
     1.3
-}
-
-/// Fixed or adaptive time step.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
-pub enum TimeStep {
-    /// A constant step [s].
-    Fixed { dt_s: f64 },
-    /// dt = min(cfl h / |v|max, viscous_number rho h^2 / mu, force_number sqrt(h / |a|max), dt_max_s).
-    Adaptive {
-        #[serde(default = "default_cfl")]
-        cfl: f64,
-        #[serde(default = "default_viscous_number")]
-        viscous_number: f64,
-        #[serde(default = "default_force_number")]
-        force_number: f64,
-        /// Upper bound [s].
-        dt_max_s: f64,
-    },
-}
-
-fn default_cfl() -> f64 {
-    0.2
-}
-fn default_viscous_number() -> f64 {
-    0.125
-}
-fn default_force_number() -> f64 {
-    0.25
-}
-
-/// Krylov solver for the pressure Poisson equation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum PressureSolverKind {
-    /// CG when the assembled matrix is symmetric, BiCGSTAB otherwise.
-    #[default]
-    Auto,
-    /// BiCGSTAB, for any matrix.
-    Bicgstab,
-}
-
-/// Preconditioner for the Krylov solver.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum PreconditionerKind {
-    /// ILU(0) below `AMG_MIN_UNKNOWNS` unknowns, AMG from there on: the crossover measured by
-    /// `isph bench` (docs/convergence.md, "Scaling").
-    #[default]
-    Auto,
-    /// Diagonal scaling.
-    Jacobi,
-    /// Incomplete LU with zero fill, ILU(0).
-    Ilu0,
-    /// Smoothed-aggregation algebraic multigrid, one V-cycle (`isph::amg`).
-    Amg,
-}
-
-/// Unknowns from which `PreconditionerKind::Auto` uses AMG.
-pub const AMG_MIN_UNKNOWNS: usize = 6_000;
-
-impl PreconditionerKind {
-    /// The preconditioner used for a system of `unknowns` rows.
-    pub fn resolve(self, unknowns: usize) -> Self {
-        match self {
-            Self::Auto if unknowns >= AMG_MIN_UNKNOWNS => Self::Amg,
-            Self::Auto => Self::Ilu0,
-            k => k,
-        }
-    }
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PressureSettings {
-    #[serde(default)]
-    pub solver: PressureSolverKind,
-    #[serde(default)]
-    pub preconditioner: PreconditionerKind,
-    /// Relative residual tolerance ||b - A x|| / ||b||.
-    #[serde(default = "default_tolerance")]
-    pub tolerance: f64,
-    #[serde(default = "default_max_iterations")]
-    pub max_iterations: usize,
-    /// eta / h in the Laplacian, Eq. (21); default 0.1 as the paper.
-    #[serde(default = "default_eta")]
-    pub eta_over_h: f64,
-    /// alpha of the density-invariance relaxation of Asai et al. (2012): the source of Eq. (15)
-    /// becomes div V*/dt + alpha (rho_0 - rho*) / (rho_0 dt^2). 0 (default) is the paper's pure
-    /// divergence-free projection; 0 < alpha <= 1 stops the slow drift of particle spacing.
-    #[serde(default)]
-    pub density_relaxation: f64,
-}
-
-fn default_tolerance() -> f64 {
-    1e-8
-}
-fn default_max_iterations() -> usize {
-    2000
-}
-fn default_eta() -> f64 {
-    0.1
-}
-
-impl Default for PressureSettings {
-    fn default() -> Self {
-        Self {
-            solver: PressureSolverKind::default(),
-            preconditioner: PreconditionerKind::default(),
-            tolerance: default_tolerance(),
-            max_iterations: default_max_iterations(),
-            eta_over_h: default_eta(),
-            density_relaxation: 0.0,
-        }
-    }
-}
-
-/// Free-surface detection: a fluid particle is on the free surface when its kernel-sum density
-/// at r* falls below `density_ratio` times the density of a full lattice (Shao & Lo 2003), or,
-/// when `position_divergence_min` is set, also when div r falls below it (Lee et al. 2008: div r
-/// is 2 inside a 2-D fluid and about 1 at its surface).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FreeSurfaceSettings {
-    #[serde(default = "default_density_ratio")]
-    pub density_ratio: f64,
-    #[serde(default)]
-    pub position_divergence_min: Option<f64>,
-    #[serde(default)]
-    pub pressure_condition: SurfacePressure,
-}
-
-/// How P = 0 of the free surface enters the Poisson equation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum SurfacePressure {
-    /// P = 0 on every free-surface particle (the paper; Shao & Lo 2003).
-    Dirichlet,
-    /// Free-surface particles stay unknowns; the part of their kernel support that air occupies
-    /// is filled with ghost particles at P = 0 (the Laplacian of Eq. 21 over a full lattice,
-    /// minus what the present neighbours contribute, goes to the diagonal).
-    #[default]
-    GhostAir,
-}
-
-fn default_density_ratio() -> f64 {
-    0.99
-}
-
-impl Default for FreeSurfaceSettings {
-    fn default() -> Self {
-        Self {
-            density_ratio: default_density_ratio(),
-            position_divergence_min: None,
-            pressure_condition: SurfacePressure::default(),
-        }
-    }
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -421,258 +123,6 @@ pub struct Phase {
     pub rheology: Rheology,
     /// Where this phase is at t = 0 (it replaces `fluid` where the two overlap).
     pub regions: Vec<Region>,
-}
-
-/// Most phases a scene may have, `fluid` included.
-pub const MAX_PHASES: usize = 8;
-
-/// Where scene errors point for material k (`Scene::materials` order): `fluid` or `phases[k-1]`.
-pub fn material_field(k: usize) -> String {
-    if k == 0 {
-        "fluid".to_string()
-    } else {
-        format!("phases[{}]", k - 1)
-    }
-}
-
-/// One fluid of a scene as the solver sees it: phase 0 is `fluid`, then `phases` in order.
-#[derive(Debug, Clone, Copy)]
-pub struct Material<'a> {
-    pub name: &'a str,
-    /// Reference density rho_0 [kg/m^3].
-    pub density_kg_m3: f64,
-    pub rheology: &'a Rheology,
-    pub regions: &'a [Region],
-}
-
-/// Constitutive law of the fluid.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Rheology {
-    /// No viscous term at all.
-    Inviscid,
-    /// tau = 2 mu S, Eq. (3) with constant viscosity.
-    Newtonian {
-        /// Dynamic viscosity mu [Pa s].
-        viscosity_pa_s: f64,
-    },
-    /// mu = K gamma_dot^(n-1).
-    PowerLaw {
-        /// Consistency K [Pa s^n].
-        consistency_pa_sn: f64,
-        /// Flow-behaviour index n [-].
-        index: f64,
-        /// Default: Papanastasiou-consistent plateau with m = 100 s (Newtonian below 0.01 1/s).
-        #[serde(default = "default_regularisation")]
-        regularisation: Regularisation,
-    },
-    /// mu = tau_B / gamma_dot + mu_B (Herschel-Bulkley with n = 1).
-    Bingham {
-        /// Yield stress tau_B [Pa].
-        yield_stress_pa: f64,
-        /// Plastic viscosity mu_B [Pa s].
-        plastic_viscosity_pa_s: f64,
-        #[serde(default = "default_regularisation")]
-        regularisation: Regularisation,
-    },
-    /// mu = tau_B / gamma_dot + K gamma_dot^(n-1), Eq. (27).
-    HerschelBulkley {
-        /// Yield stress tau_B [Pa].
-        yield_stress_pa: f64,
-        /// Consistency K (the paper's mu_B) [Pa s^n].
-        consistency_pa_sn: f64,
-        /// Flow-behaviour index n [-] (Table 1's column "K").
-        index: f64,
-        /// Default Papanastasiou with m = 100 s: the regularised yield stress is within 1 % of
-        /// tau_B above gamma_dot = 0.046 1/s; the plateau is tau_B m.
-        #[serde(default = "default_regularisation")]
-        regularisation: Regularisation,
-    },
-}
-
-/// Papanastasiou with m = 100 s.
-pub fn default_regularisation() -> Regularisation {
-    Regularisation::Papanastasiou { m_s: 100.0 }
-}
-
-impl Rheology {
-    /// The constitutive law, or None for an inviscid fluid.
-    pub fn law(&self) -> Option<Law> {
-        Some(match *self {
-            Rheology::Inviscid => return None,
-            Rheology::Newtonian { viscosity_pa_s } => Law::Newtonian {
-                mu_pa_s: viscosity_pa_s,
-            },
-            Rheology::PowerLaw {
-                consistency_pa_sn,
-                index,
-                regularisation,
-            } => Law::PowerLaw {
-                k: consistency_pa_sn,
-                n: index,
-                reg: regularisation,
-            },
-            Rheology::Bingham {
-                yield_stress_pa,
-                plastic_viscosity_pa_s,
-                regularisation,
-            } => Law::HerschelBulkley {
-                tau_b: yield_stress_pa,
-                k: plastic_viscosity_pa_s,
-                n: 1.0,
-                reg: regularisation,
-            },
-            Rheology::HerschelBulkley {
-                yield_stress_pa,
-                consistency_pa_sn,
-                index,
-                regularisation,
-            } => Law::HerschelBulkley {
-                tau_b: yield_stress_pa,
-                k: consistency_pa_sn,
-                n: index,
-                reg: regularisation,
-            },
-        })
-    }
-}
-
-/// Discretisation of (1/rho) div tau.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum ViscousOperator {
-    /// Eq. (23) with velocity gradients from Eq. (24) (the paper). Explicit only; it leaves a
-    /// two-spacing velocity mode undamped (docs/method.md).
-    StressDivergence,
-    /// Morris, Fox & Zhu (1997) with the pair viscosity mu_i + mu_j: a compact Laplacian of the
-    /// velocity, equal to div(2 mu S) for unidirectional flow and for constant mu; explicit or
-    /// implicit. The default.
-    #[default]
-    Morris,
-}
-
-/// A region of the plane, for the initial fluid.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Region {
-    Rectangle {
-        x_min_m: f64,
-        x_max_m: f64,
-        y_min_m: f64,
-        y_max_m: f64,
-    },
-    /// A simple polygon, vertices in order [m].
-    Polygon { points_m: Vec<[f64; 2]> },
-}
-
-impl Region {
-    /// Whether p lies strictly inside the region (a point on a rectangle's edge does not).
-    pub fn contains(&self, p: crate::geometry::Vec2) -> bool {
-        match self {
-            Region::Rectangle {
-                x_min_m,
-                x_max_m,
-                y_min_m,
-                y_max_m,
-            } => p.x > *x_min_m && p.x < *x_max_m && p.y > *y_min_m && p.y < *y_max_m,
-            Region::Polygon { points_m } => {
-                let poly: Vec<_> = points_m
-                    .iter()
-                    .map(|q| crate::geometry::Vec2::new(q[0], q[1]))
-                    .collect();
-                crate::geometry::point_in_polygon(p, &poly)
-            }
-        }
-    }
-}
-
-/// Which side of a wall polyline is solid, looking along the polyline from its first point.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SolidSide {
-    Left,
-    Right,
-    /// A thin plate (a gate): solid within thickness_m / 2 on both sides.
-    Both,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Wall {
-    /// Polyline vertices [m].
-    pub points_m: Vec<[f64; 2]>,
-    pub solid_side: SolidSide,
-    /// Thickness of a two-sided wall [m]; required for `solid_side = "both"`.
-    #[serde(default)]
-    pub thickness_m: Option<f64>,
-    /// Tangential condition for the viscous term.
-    #[serde(default)]
-    pub slip: WallSlip,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum WallSlip {
-    /// Velocity zero at the wall line (Adami et al. 2012 extrapolation).
-    #[default]
-    NoSlip,
-    /// No tangential stress.
-    FreeSlip,
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Periodic {
-    /// The periodic interval in x [m].
-    pub x_min_m: f64,
-    pub x_max_m: f64,
-}
-
-/// Particle shifting of Lind et al. (2012): dr = -A h |v| dt grad C.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Shifting {
-    /// A in D = A h |v| dt, between 1 and 6 in Lind et al. (2012); default 2.
-    #[serde(default = "default_shift_a")]
-    pub coefficient: f64,
-    /// Largest shift per step as a fraction of dx; default 0.2.
-    #[serde(default = "default_shift_max")]
-    pub max_shift_over_dx: f64,
-}
-
-fn default_shift_a() -> f64 {
-    2.0
-}
-fn default_shift_max() -> f64 {
-    0.2
-}
-
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Output {
-    /// Times at which fields and free surfaces are written [s].
-    pub times_s: Vec<f64>,
-    /// Interval of the front and density-error histories [s]; default t_end / 200.
-    #[serde(default)]
-    pub history_interval_s: Option<f64>,
-    /// Interval of checkpoints in simulated time [s] (`checkpoints/t_<time>.json`, for
-    /// `isph run --resume`); default none.
-    #[serde(default)]
-    pub checkpoint_interval_s: Option<f64>,
-    /// Write VTU fields at the output times; default true.
-    #[serde(default = "yes")]
-    pub vtu: bool,
-    /// Write the free-surface isoline at the output times; default true.
-    #[serde(default = "yes")]
-    pub surface: bool,
-    /// x positions of water-surface gauges [m]: the elevation of the free surface there
-    /// (`surface::elevation_at`) at every history time, in `gauges.csv`; default none.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub gauges_x_m: Vec<f64>,
-}
-
-fn yes() -> bool {
-    true
 }
 
 impl Scene {
@@ -741,22 +191,9 @@ impl Scene {
         self.numerics.h_over_dx * self.numerics.dx_m
     }
 
-    /// Checks every value against its allowed range.
+    /// Checks every value against its allowed range: each table by its own `validate`, then
+    /// what only the whole scene can check (the fluid within the walls, the particle count).
     pub fn validate(&self) -> Result<(), SceneError> {
-        let finite_pos = |field: &str, v: f64| -> Result<(), SceneError> {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(invalid(field, v, "a finite number > 0"))
-            }
-        };
-        let in_range = |field: &str, v: f64, lo: f64, hi: f64| -> Result<(), SceneError> {
-            if v.is_finite() && v >= lo && v <= hi {
-                Ok(())
-            } else {
-                Err(invalid(field, v, &format!("a number in [{lo}, {hi}]")))
-            }
-        };
         if self.name.trim().is_empty() {
             return Err(invalid("name", "\"\"", "a non-empty string"));
         }
@@ -770,366 +207,35 @@ impl Scene {
             }
         }
         let n = &self.numerics;
-        finite_pos("numerics.dx_m", n.dx_m)?;
+        positive("numerics.dx_m", n.dx_m)?;
         in_range("numerics.h_over_dx", n.h_over_dx, 1.0, 2.0)?;
-        finite_pos("numerics.t_end_s", n.t_end_s)?;
-        match n.time_step {
-            TimeStep::Fixed { dt_s } => {
-                finite_pos("numerics.time_step.dt_s", dt_s)?;
-                if dt_s > n.t_end_s {
-                    return Err(invalid("numerics.time_step.dt_s", dt_s, "at most numerics.t_end_s"));
-                }
-            }
-            TimeStep::Adaptive {
-                cfl,
-                viscous_number,
-                force_number,
-                dt_max_s,
-            } => {
-                // measured on the Martin & Moyce dam break (data/scenes/stability/adaptive_largest.toml):
-                // cfl = 0.6 runs, 0.75 and 1 blow up within 0.08 s; 0.5 keeps a margin
-                in_range("numerics.time_step.cfl", cfl, 1e-3, MAX_CFL)?;
-                in_range("numerics.time_step.viscous_number", viscous_number, 1e-3, 0.5)?;
-                in_range("numerics.time_step.force_number", force_number, 1e-3, 1.0)?;
-                finite_pos("numerics.time_step.dt_max_s", dt_max_s)?;
-            }
+        positive("numerics.t_end_s", n.t_end_s)?;
+        n.time_step.validate(n.t_end_s)?;
+        n.pressure.validate()?;
+        n.free_surface.validate()?;
+        let materials = self.materials();
+        crate::material::validate(&materials)?;
+        n.viscosity
+            .validate(self.fluid.viscous_operator, self.viscosity_mode())?;
+        if let Some(t) = &self.turbulence {
+            t.validate(&materials)?;
         }
-        // tolerance and iteration cap of a Krylov solve
-        let check_solver = |table: &str, tolerance: f64, max_iterations: usize| -> Result<(), SceneError> {
-            in_range(&format!("{table}.tolerance"), tolerance, 1e-14, 1e-2)?;
-            if max_iterations == 0 || max_iterations > 1_000_000 {
-                return Err(invalid(
-                    &format!("{table}.max_iterations"),
-                    max_iterations,
-                    "an integer in [1, 1000000]",
-                ));
-            }
-            Ok(())
-        };
-        let p = &n.pressure;
-        check_solver("numerics.pressure", p.tolerance, p.max_iterations)?;
-        in_range("numerics.pressure.eta_over_h", p.eta_over_h, 1e-3, 1.0)?;
-        in_range("numerics.pressure.density_relaxation", p.density_relaxation, 0.0, 1.0)?;
-        in_range(
-            "numerics.free_surface.density_ratio",
-            n.free_surface.density_ratio,
-            0.5,
-            1.0,
-        )?;
-        if let Some(d) = n.free_surface.position_divergence_min {
-            in_range("numerics.free_surface.position_divergence_min", d, 0.5, 2.0)?;
-        }
-        let nonneg = |field: &str, v: f64| -> Result<(), SceneError> {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(invalid(field, v, "a finite number >= 0"))
-            }
-        };
-        let check_reg = |pre: &str, r: &Regularisation| -> Result<(), SceneError> {
-            match *r {
-                Regularisation::Papanastasiou { m_s } => {
-                    finite_pos(&format!("{pre}.rheology.regularisation.m_s"), m_s)?;
-                    if m_s > 1e8 {
-                        return Err(invalid(
-                            &format!("{pre}.rheology.regularisation.m_s"),
-                            m_s,
-                            "at most 1e8 s",
-                        ));
-                    }
-                }
-                Regularisation::BiViscosity { ratio } => {
-                    if !(ratio.is_finite() && ratio > 1.0) {
-                        return Err(invalid(
-                            &format!("{pre}.rheology.regularisation.ratio"),
-                            ratio,
-                            "a finite number > 1",
-                        ));
-                    }
-                }
-                Regularisation::Cap { max_viscosity_pa_s } => finite_pos(
-                    &format!("{pre}.rheology.regularisation.max_viscosity_pa_s"),
-                    max_viscosity_pa_s,
-                )?,
-            }
-            Ok(())
-        };
-        let check_index = |pre: &str, n: f64| in_range(&format!("{pre}.rheology.index"), n, 0.05, 2.0);
-        if self.phases.len() + 1 > MAX_PHASES {
-            return Err(invalid(
-                "phases",
-                self.phases.len(),
-                &format!("at most {} further phases", MAX_PHASES - 1),
-            ));
-        }
-        for (k, mat) in self.materials().iter().enumerate() {
-            let pre = material_field(k);
-            if mat.name.trim().is_empty() {
-                return Err(invalid(&format!("{pre}.name"), "\"\"", "a non-empty string"));
-            }
-            if self.materials()[..k].iter().any(|o| o.name == mat.name) {
-                return Err(invalid(
-                    &format!("{pre}.name"),
-                    format!("{:?}", mat.name),
-                    "a name no other phase has",
-                ));
-            }
-            finite_pos(&format!("{pre}.density_kg_m3"), mat.density_kg_m3)?;
-            if mat.density_kg_m3 > 1e5 {
-                return Err(invalid(
-                    &format!("{pre}.density_kg_m3"),
-                    mat.density_kg_m3,
-                    "at most 1e5 kg/m^3",
-                ));
-            }
-            match mat.rheology {
-                Rheology::Inviscid => {}
-                Rheology::Newtonian { viscosity_pa_s } => {
-                    finite_pos(&format!("{pre}.rheology.viscosity_pa_s"), *viscosity_pa_s)?;
-                }
-                Rheology::PowerLaw {
-                    consistency_pa_sn,
-                    index,
-                    regularisation,
-                } => {
-                    finite_pos(&format!("{pre}.rheology.consistency_pa_sn"), *consistency_pa_sn)?;
-                    check_index(&pre, *index)?;
-                    check_reg(&pre, regularisation)?;
-                }
-                Rheology::Bingham {
-                    yield_stress_pa,
-                    plastic_viscosity_pa_s,
-                    regularisation,
-                } => {
-                    nonneg(&format!("{pre}.rheology.yield_stress_pa"), *yield_stress_pa)?;
-                    finite_pos(
-                        &format!("{pre}.rheology.plastic_viscosity_pa_s"),
-                        *plastic_viscosity_pa_s,
-                    )?;
-                    check_reg(&pre, regularisation)?;
-                }
-                Rheology::HerschelBulkley {
-                    yield_stress_pa,
-                    consistency_pa_sn,
-                    index,
-                    regularisation,
-                } => {
-                    nonneg(&format!("{pre}.rheology.yield_stress_pa"), *yield_stress_pa)?;
-                    finite_pos(&format!("{pre}.rheology.consistency_pa_sn"), *consistency_pa_sn)?;
-                    check_index(&pre, *index)?;
-                    check_reg(&pre, regularisation)?;
-                }
-            }
-        }
-        check_solver("numerics.viscosity", n.viscosity.tolerance, n.viscosity.max_iterations)?;
-        if self.viscosity_mode() == ViscosityMode::Implicit && self.fluid.viscous_operator != ViscousOperator::Morris {
-            return Err(invalid(
-                "fluid.viscous_operator",
-                "\"stress_divergence\"",
-                "\"morris\" when the viscous step is implicit (numerics.viscosity.mode = \"implicit\", or \"auto\" with a yield stress or n < 1); Eq. (23) is explicit only",
-            ));
-        }
-        if self.fluid.viscous_operator != ViscousOperator::Morris {
-            if n.viscosity.pair_rate != PairRate::Face {
-                return Err(invalid(
-                    "numerics.viscosity.pair_rate",
-                    "\"secant\"",
-                    "\"face\" unless fluid.viscous_operator = \"morris\" (Eq. 23 has no pair rates)",
-                ));
-            }
-            if n.viscosity.wall_velocity != WallVelocity::Shepard {
-                return Err(invalid(
-                    "numerics.viscosity.wall_velocity",
-                    "\"pair\"",
-                    "\"shepard\" unless fluid.viscous_operator = \"morris\" (the pair mirror is the Morris operator's)",
-                ));
-            }
-        }
-        if let Some(Turbulence::Smagorinsky { constant, .. }) = &self.turbulence {
-            in_range("turbulence.constant", *constant, 0.0, 0.5)?;
-            if self.materials().iter().any(|m| m.rheology.law().is_none()) {
-                return Err(invalid(
-                    "turbulence",
-                    "smagorinsky",
-                    "viscous fluids only (fluid.rheology and every phases[k].rheology other than \"inviscid\"): y+ needs a molecular viscosity",
-                ));
-            }
-        }
-        for (m, mat) in self.materials().iter().enumerate() {
-            let pre = material_field(m);
-            if mat.regions.is_empty() {
-                return Err(invalid(&format!("{pre}.regions"), "[]", "at least one region"));
-            }
-            for (k, r) in mat.regions.iter().enumerate() {
-                let f = format!("{pre}.regions[{k}]");
-                match r {
-                    Region::Rectangle {
-                        x_min_m,
-                        x_max_m,
-                        y_min_m,
-                        y_max_m,
-                    } => {
-                        for (name, v) in [
-                            ("x_min_m", x_min_m),
-                            ("x_max_m", x_max_m),
-                            ("y_min_m", y_min_m),
-                            ("y_max_m", y_max_m),
-                        ] {
-                            if !(v.is_finite() && v.abs() <= MAX_COORDINATE_M) {
-                                return Err(invalid(
-                                    &format!("{f}.{name}"),
-                                    v,
-                                    &format!("a finite coordinate within +-{MAX_COORDINATE_M:e} m"),
-                                ));
-                            }
-                        }
-                        if x_max_m - x_min_m < n.dx_m {
-                            return Err(invalid(
-                                &format!("{f}.x_max_m"),
-                                x_max_m,
-                                &format!("at least x_min_m + dx_m = {}", x_min_m + n.dx_m),
-                            ));
-                        }
-                        if y_max_m - y_min_m < n.dx_m {
-                            return Err(invalid(
-                                &format!("{f}.y_max_m"),
-                                y_max_m,
-                                &format!("at least y_min_m + dx_m = {}", y_min_m + n.dx_m),
-                            ));
-                        }
-                    }
-                    Region::Polygon { points_m } => check_points(&format!("{f}.points_m"), points_m, 3)?,
-                }
-            }
-        }
-        for (k, w) in self.walls.iter().enumerate() {
-            let f = format!("walls[{k}]");
-            check_points(&format!("{f}.points_m"), &w.points_m, 2)?;
-            for (s, pair) in w.points_m.windows(2).enumerate() {
-                let len = ((pair[1][0] - pair[0][0]).powi(2) + (pair[1][1] - pair[0][1]).powi(2)).sqrt();
-                if len < 1e-12 {
-                    return Err(invalid(
-                        &format!("{f}.points_m[{}]", s + 1),
-                        format!("{:?}", pair[1]),
-                        "a point distinct from the previous one",
-                    ));
-                }
-            }
-            match (w.solid_side, w.thickness_m) {
-                (SolidSide::Both, None) => {
-                    return Err(invalid(
-                        &format!("{f}.thickness_m"),
-                        "missing",
-                        "a thickness > 0 m when solid_side = \"both\"",
-                    ))
-                }
-                (SolidSide::Both, Some(t)) => {
-                    finite_pos(&format!("{f}.thickness_m"), t)?;
-                    if t < n.dx_m {
-                        return Err(invalid(
-                            &format!("{f}.thickness_m"),
-                            t,
-                            &format!("at least dx_m = {}", n.dx_m),
-                        ));
-                    }
-                }
-                (_, Some(t)) => {
-                    return Err(invalid(
-                        &format!("{f}.thickness_m"),
-                        t,
-                        "only with solid_side = \"both\" (one-sided walls are as thick as the kernel support)",
-                    ))
-                }
-                _ => {}
-            }
-        }
+        crate::material::validate_regions(&materials, n.dx_m)?;
+        crate::boundary::config::validate_walls(&self.walls, n.dx_m)?;
         self.check_extent()?;
         if let Some(p) = &self.periodic {
-            let finite = [p.x_min_m, p.x_max_m]
-                .iter()
-                .all(|c| c.is_finite() && c.abs() <= MAX_COORDINATE_M);
-            if !finite || p.x_max_m - p.x_min_m < 3.0 * 2.0 * self.h() {
-                return Err(invalid(
-                    "periodic.x_max_m",
-                    p.x_max_m,
-                    &format!(
-                        "finite, within +-1e4 m, and at least x_min_m + 3 kernel supports = {}",
-                        p.x_min_m + 6.0 * self.h()
-                    ),
-                ));
-            }
+            p.validate(self.h())?;
         }
         if let Some(s) = &self.shifting {
-            in_range("shifting.coefficient", s.coefficient, 0.0, 10.0)?;
-            in_range("shifting.max_shift_over_dx", s.max_shift_over_dx, 0.0, 0.5)?;
+            s.validate()?;
         }
-        let o = &self.output;
-        for (k, &t) in o.times_s.iter().enumerate() {
-            if !(t.is_finite() && t >= 0.0 && t <= n.t_end_s * (1.0 + 1e-12)) {
-                return Err(invalid(
-                    &format!("output.times_s[{k}]"),
-                    t,
-                    &format!("a time in [0, t_end_s = {}]", n.t_end_s),
-                ));
-            }
-            if k > 0 && t <= o.times_s[k - 1] {
-                return Err(invalid(&format!("output.times_s[{k}]"), t, "times in increasing order"));
-            }
-        }
-        if let Some(h) = o.history_interval_s {
-            if !(h.is_finite() && h > 0.0 && h <= n.t_end_s) {
-                return Err(invalid("output.history_interval_s", h, "a time in (0, t_end_s]"));
-            }
-        }
-        if let Some(c) = o.checkpoint_interval_s {
-            if !(c.is_finite() && c > 0.0 && c <= n.t_end_s) {
-                return Err(invalid("output.checkpoint_interval_s", c, "a time in (0, t_end_s]"));
-            }
-        }
-        if o.gauges_x_m.len() > 64 {
-            return Err(invalid("output.gauges_x_m", o.gauges_x_m.len(), "at most 64 gauges"));
-        }
-        for (k, &x) in o.gauges_x_m.iter().enumerate() {
-            if !(x.is_finite() && x.abs() <= 1e6) {
-                return Err(invalid(
-                    &format!("output.gauges_x_m[{k}]"),
-                    x,
-                    "a finite position within 1e6 m",
-                ));
-            }
-        }
+        self.output.validate(n.t_end_s)?;
         if let Some(v) = &self.vof {
-            in_range("vof.cell_m", v.cell_m, 1e-5, 1.0)?;
-            if let Some(t) = v.top_m {
-                if !t.is_finite() {
-                    return Err(invalid("vof.top_m", t, "a finite height [m]"));
-                }
-            }
-            in_range(
-                "vof.air_density_kg_m3",
-                v.air_density_kg_m3,
-                1e-6,
-                0.1 * self.fluid.density_kg_m3,
-            )?;
-            in_range("vof.air_viscosity_m2_s", v.air_viscosity_m2_s, 1e-9, 1.0)?;
-            in_range("vof.max_courant", v.max_courant, 0.01, 1.0)?;
-            in_range("vof.max_dt_s", v.max_dt_s, 1e-8, n.t_end_s)?;
-            if let Some(h) = v.history_interval_s {
-                if !(h.is_finite() && h > 0.0 && h <= n.t_end_s) {
-                    return Err(invalid("vof.history_interval_s", h, "a time in (0, t_end_s]"));
-                }
-            }
+            v.validate(n.t_end_s, self.fluid.density_kg_m3)?;
         }
         Ok(())
     }
 }
-
-/// Largest coordinate of any point of a scene [m]: a flume larger than 10 km is a typo, and
-/// coordinates near f64::MAX overflow every distance.
-pub const MAX_COORDINATE_M: f64 = 1e4;
-
-/// Largest CFL number of the adaptive step (see `validate`).
-pub const MAX_CFL: f64 = 0.5;
 
 /// Most particles a scene may make: `isph bench` measured 3.4 kB each (neighbour lists, the
 /// Poisson matrix and its multigrid hierarchy; 3.48 GB peak at 1.03M particles), so 6e6 take
@@ -1149,7 +255,7 @@ impl Scene {
             .materials()
             .iter()
             .flat_map(|m| m.regions.iter())
-            .map(crate::particles::region_bbox)
+            .map(Region::bbox)
             .map(|(lo, hi)| (hi.x - lo.x) * (hi.y - lo.y))
             .sum();
         let mut wall_length = 0.0;
@@ -1178,7 +284,7 @@ impl Scene {
                 mat.regions
                     .iter()
                     .enumerate()
-                    .map(move |(k, r)| (format!("{pre}.regions[{k}]"), crate::particles::region_bbox(r)))
+                    .map(move |(k, r)| (format!("{pre}.regions[{k}]"), r.bbox()))
             })
             .collect();
         let (estimate, fluid_area, wall_length) = self.estimated_particles();
@@ -1229,26 +335,6 @@ impl Scene {
         }
         Ok(())
     }
-}
-
-fn check_points(field: &str, pts: &[[f64; 2]], min: usize) -> Result<(), SceneError> {
-    if pts.len() < min {
-        return Err(invalid(
-            field,
-            format!("{} points", pts.len()),
-            &format!("at least {min} points"),
-        ));
-    }
-    for (k, p) in pts.iter().enumerate() {
-        if !p.iter().all(|c| c.is_finite() && c.abs() <= MAX_COORDINATE_M) {
-            return Err(invalid(
-                &format!("{field}[{k}]"),
-                format!("{p:?}"),
-                &format!("finite coordinates within +-{MAX_COORDINATE_M:e} m"),
-            ));
-        }
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -11,11 +11,40 @@
 //! velocities: without it a particle shifted across a sheared layer keeps the velocity of the
 //! layer it left (measured in Bingham Poiseuille flow: profile noise of 3.6 % of u_max).
 
+use crate::config::{in_range, SceneError};
 use crate::geometry::Vec2;
 use crate::kernel::Kernel;
 use crate::neighbours::Neighbours;
 use crate::particles::Particles;
 use rayon::prelude::*;
+
+use serde::{Deserialize, Serialize};
+
+/// Particle shifting of Lind et al. (2012): dr = -A h |v| dt grad C.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Shifting {
+    /// A in D = A h |v| dt, between 1 and 6 in Lind et al. (2012); default 2.
+    #[serde(default = "default_shift_a")]
+    pub coefficient: f64,
+    /// Largest shift per step as a fraction of dx; default 0.2.
+    #[serde(default = "default_shift_max")]
+    pub max_shift_over_dx: f64,
+}
+
+fn default_shift_a() -> f64 {
+    2.0
+}
+fn default_shift_max() -> f64 {
+    0.2
+}
+
+impl Shifting {
+    pub fn validate(&self) -> Result<(), SceneError> {
+        in_range("shifting.coefficient", self.coefficient, 0.0, 10.0)?;
+        in_range("shifting.max_shift_over_dx", self.max_shift_over_dx, 0.0, 0.5)
+    }
+}
 
 /// Shift of every fluid particle [m].
 pub fn shifts(

@@ -6,8 +6,76 @@
 //!
 //! and the step is shortened to land exactly on output times and on t_end.
 
-use crate::scene::TimeStep;
-use serde::Serialize;
+use crate::config::{in_range, invalid, positive, SceneError};
+use serde::{Deserialize, Serialize};
+
+/// Fixed or adaptive time step.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "mode", rename_all = "snake_case", deny_unknown_fields)]
+pub enum TimeStep {
+    /// A constant step [s].
+    Fixed { dt_s: f64 },
+    /// dt = min(cfl h / |v|max, viscous_number rho h^2 / mu, force_number sqrt(h / |a|max), dt_max_s).
+    Adaptive {
+        #[serde(default = "default_cfl")]
+        cfl: f64,
+        #[serde(default = "default_viscous_number")]
+        viscous_number: f64,
+        #[serde(default = "default_force_number")]
+        force_number: f64,
+        /// Upper bound [s].
+        dt_max_s: f64,
+    },
+}
+
+fn default_cfl() -> f64 {
+    0.2
+}
+fn default_viscous_number() -> f64 {
+    0.125
+}
+fn default_force_number() -> f64 {
+    0.25
+}
+
+/// Largest CFL number of the adaptive step: measured on the Martin & Moyce dam break
+/// (data/scenes/stability/adaptive_largest.toml), cfl = 0.6 runs, 0.75 and 1 blow up within
+/// 0.08 s; 0.5 keeps a margin.
+pub const MAX_CFL: f64 = 0.5;
+
+impl TimeStep {
+    /// Checks the step against the scene's end time [s].
+    pub fn validate(&self, t_end_s: f64) -> Result<(), SceneError> {
+        match *self {
+            TimeStep::Fixed { dt_s } => {
+                positive("numerics.time_step.dt_s", dt_s)?;
+                if dt_s > t_end_s {
+                    return Err(invalid("numerics.time_step.dt_s", dt_s, "at most numerics.t_end_s"));
+                }
+            }
+            TimeStep::Adaptive {
+                cfl,
+                viscous_number,
+                force_number,
+                dt_max_s,
+            } => {
+                in_range("numerics.time_step.cfl", cfl, 1e-3, MAX_CFL)?;
+                in_range("numerics.time_step.viscous_number", viscous_number, 1e-3, 0.5)?;
+                in_range("numerics.time_step.force_number", force_number, 1e-3, 1.0)?;
+                positive("numerics.time_step.dt_max_s", dt_max_s)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The scene's step scale [s]: the fixed step, or the adaptive step's upper bound.
+    pub fn reference_s(&self) -> f64 {
+        match *self {
+            TimeStep::Fixed { dt_s } => dt_s,
+            TimeStep::Adaptive { dt_max_s, .. } => dt_max_s,
+        }
+    }
+}
 
 /// Which limit set the step (the number in `steps.csv` is the order below, from 0).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Hash, PartialOrd, Ord)]

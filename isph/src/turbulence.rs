@@ -13,6 +13,45 @@
 //! shear stress is nearly constant across the layer (the constant-stress-layer assumption of wall
 //! functions), so the local stress stands in for the wall value without a wall-particle search.
 
+use crate::config::{in_range, invalid, SceneError};
+use crate::material::Material;
+use serde::{Deserialize, Serialize};
+
+/// Smagorinsky eddy viscosity, Eqs. (5)-(7) with the printed slips corrected:
+/// mu_t = rho (C_s l)^2 gamma_dot, l = sqrt(dx dy) = dx, C_s = constant (1 - exp(-(y+/25)^3)).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Turbulence {
+    Smagorinsky {
+        /// C_s away from walls; default 0.1 (the paper; range 0.094-0.2).
+        #[serde(default = "default_smagorinsky")]
+        constant: f64,
+        /// Van Driest-type damping of Eq. (7) near walls; default true.
+        #[serde(default = "crate::config::yes")]
+        wall_damping: bool,
+    },
+}
+
+fn default_smagorinsky() -> f64 {
+    0.1
+}
+
+impl Turbulence {
+    /// Checks the model against the scene's materials.
+    pub fn validate(&self, materials: &[Material]) -> Result<(), SceneError> {
+        let Turbulence::Smagorinsky { constant, .. } = self;
+        in_range("turbulence.constant", *constant, 0.0, 0.5)?;
+        if materials.iter().any(|m| m.rheology.law().is_none()) {
+            return Err(invalid(
+                "turbulence",
+                "smagorinsky",
+                "viscous fluids only (fluid.rheology and every phases[k].rheology other than \"inviscid\"): y+ needs a molecular viscosity",
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The model's parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Smagorinsky {

@@ -2,6 +2,7 @@
 //! density at r* (Eq. 11), free-surface detection, the Poisson equation (15) and the pressure
 //! gradient (22) that corrects the predicted velocity (Eqs. 16, 18).
 
+pub mod config;
 pub mod poisson;
 
 use crate::geometry::Vec2;

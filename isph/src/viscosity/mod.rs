@@ -13,6 +13,7 @@
 //! spin-up time, because mu ~ tau_B / gamma_dot turns any mismatch between the rate that sets mu
 //! and the rate of the flux into a multiple of tau_B.
 
+pub mod config;
 pub mod implicit;
 pub mod operators;
 

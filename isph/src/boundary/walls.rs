@@ -7,8 +7,9 @@
 //! Adams (2012, Eq. 27), which imposes dP/dn = rho g.n at the wall; their velocity for the viscous
 //! term is the mirror of the fluid's (no-slip) or its copy (free slip), Adami et al. (2012, Eq. 22).
 
+use super::config::{SolidSide, WallSlip};
 use crate::geometry::{segment_crossing, Polyline, Vec2};
-use crate::scene::{Scene, SolidSide, WallSlip};
+use crate::scene::Scene;
 
 /// One wall of the scene, ready for geometry queries.
 #[derive(Debug, Clone)]

@@ -1,0 +1,110 @@
+//! Configuration of the viscous stage (`numerics.viscosity` and `fluid.viscous_operator`).
+
+use crate::boundary::WallVelocity;
+use crate::config::{invalid, solver_limits, SceneError};
+use serde::{Deserialize, Serialize};
+
+/// How the viscous term is integrated in time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscosityMode {
+    /// Implicit for laws unbounded at rest (yield stress, shear thinning), explicit otherwise.
+    #[default]
+    Auto,
+    /// Forward Euler; the step obeys dt <= viscous_number rho h^2 / mu_max.
+    Explicit,
+    /// Backward Euler on the velocity with the viscosity of the step's start (needs the Morris
+    /// operator): unconditionally stable.
+    Implicit,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViscositySettings {
+    #[serde(default)]
+    pub mode: ViscosityMode,
+    /// Relative residual tolerance of the implicit solve; default 1e-8.
+    #[serde(default = "crate::config::default_tolerance")]
+    pub tolerance: f64,
+    #[serde(default = "crate::config::default_max_iterations")]
+    pub max_iterations: usize,
+    /// Shear rate at which a pair of the Morris operator takes its law; default `face`.
+    #[serde(default)]
+    pub pair_rate: PairRate,
+    /// Velocity a no-slip wall particle shows the viscous term; default `shepard`.
+    #[serde(default)]
+    pub wall_velocity: WallVelocity,
+}
+
+impl Default for ViscositySettings {
+    fn default() -> Self {
+        Self {
+            mode: ViscosityMode::Auto,
+            tolerance: crate::config::default_tolerance(),
+            max_iterations: crate::config::default_max_iterations(),
+            pair_rate: PairRate::default(),
+            wall_velocity: WallVelocity::default(),
+        }
+    }
+}
+
+/// The shear rate of a pair i-j of the Morris operator, at which a non-Newtonian law gives the
+/// pair's viscosity (`viscosity::pair_gradient`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PairRate {
+    /// The mean of the two particle gradients (Eq. 24) with its component along the pair
+    /// replaced by the pair's own difference (finite-volume face gradient). The default.
+    #[default]
+    Face,
+    /// The mean gradient rescaled so that it predicts the pair's own velocity difference: in a
+    /// unidirectional shear flow every pair sees its secant rate, so the kernel-smoothed rate
+    /// does not leak across a yield surface (measured on the paper-mud channel, docs/method.md).
+    Secant,
+}
+
+/// Discretisation of (1/rho) div tau.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscousOperator {
+    /// Eq. (23) with velocity gradients from Eq. (24) (the paper). Explicit only; it leaves a
+    /// two-spacing velocity mode undamped (docs/method.md).
+    StressDivergence,
+    /// Morris, Fox & Zhu (1997) with the pair viscosity mu_i + mu_j: a compact Laplacian of the
+    /// velocity, equal to div(2 mu S) for unidirectional flow and for constant mu; explicit or
+    /// implicit. The default.
+    #[default]
+    Morris,
+}
+
+impl ViscositySettings {
+    /// Checks the settings; `operator` is `fluid.viscous_operator`, `mode` the viscous step
+    /// after resolving `auto` (`Scene::viscosity_mode`).
+    pub fn validate(&self, operator: ViscousOperator, mode: ViscosityMode) -> Result<(), SceneError> {
+        solver_limits("numerics.viscosity", self.tolerance, self.max_iterations)?;
+        if mode == ViscosityMode::Implicit && operator != ViscousOperator::Morris {
+            return Err(invalid(
+                "fluid.viscous_operator",
+                "\"stress_divergence\"",
+                "\"morris\" when the viscous step is implicit (numerics.viscosity.mode = \"implicit\", or \"auto\" with a yield stress or n < 1); Eq. (23) is explicit only",
+            ));
+        }
+        if operator != ViscousOperator::Morris {
+            if self.pair_rate != PairRate::Face {
+                return Err(invalid(
+                    "numerics.viscosity.pair_rate",
+                    "\"secant\"",
+                    "\"face\" unless fluid.viscous_operator = \"morris\" (Eq. 23 has no pair rates)",
+                ));
+            }
+            if self.wall_velocity != WallVelocity::Shepard {
+                return Err(invalid(
+                    "numerics.viscosity.wall_velocity",
+                    "\"pair\"",
+                    "\"shepard\" unless fluid.viscous_operator = \"morris\" (the pair mirror is the Morris operator's)",
+                ));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,74 @@
+//! The `[vof]` table of a scene: the settings of the interFoam (VOF) reference that
+//! `openfoam_cases` generates from the same scene. The ISPH solver ignores it.
+
+use crate::config::{in_range, interval, invalid, SceneError};
+use serde::{Deserialize, Serialize};
+
+/// Settings of the interFoam case `openfoam_cases` generates from a scene: the mesh, the second
+/// phase (air) and the time-step control. The fluid, walls, gravity, end and output times come
+/// from the rest of the scene, so both solvers answer the same question.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VofReference {
+    /// Default (square) cell size of the VOF mesh [m]; `--cell` overrides it.
+    pub cell_m: f64,
+    /// Top of the VOF domain, an open atmosphere [m]; default the highest wall point.
+    #[serde(default)]
+    pub top_m: Option<f64>,
+    /// Density of the air phase [kg/m^3]; default 1.
+    #[serde(default = "default_air_density")]
+    pub air_density_kg_m3: f64,
+    /// Kinematic viscosity of the air phase [m^2/s]; default 1.48e-5.
+    #[serde(default = "default_air_nu")]
+    pub air_viscosity_m2_s: f64,
+    /// Largest Courant number, for both maxCo and maxAlphaCo; default 0.5.
+    #[serde(default = "default_max_courant")]
+    pub max_courant: f64,
+    /// Largest time step of interFoam [s]; default 1e-3 (the paper's ISPH step). The paper's mud
+    /// on 1.25 mm cells needs 1e-4: a first step of 2.3e-4 s set off 18 m/s currents at the
+    /// contact lines of the walls (measured; 2.5 mm cells run at 1e-3).
+    #[serde(default = "default_vof_max_dt")]
+    pub max_dt_s: f64,
+    /// Interval at which alpha is written for the front history [s]; default
+    /// `output.history_interval_s`, else t_end / 20.
+    #[serde(default)]
+    pub history_interval_s: Option<f64>,
+}
+
+fn default_air_density() -> f64 {
+    1.0
+}
+fn default_air_nu() -> f64 {
+    1.48e-5
+}
+fn default_vof_max_dt() -> f64 {
+    1e-3
+}
+fn default_max_courant() -> f64 {
+    0.5
+}
+
+impl VofReference {
+    /// Checks the table against the scene's end time and the density of its fluid [kg/m^3].
+    pub fn validate(&self, t_end_s: f64, fluid_density_kg_m3: f64) -> Result<(), SceneError> {
+        in_range("vof.cell_m", self.cell_m, 1e-5, 1.0)?;
+        if let Some(t) = self.top_m {
+            if !t.is_finite() {
+                return Err(invalid("vof.top_m", t, "a finite height [m]"));
+            }
+        }
+        in_range(
+            "vof.air_density_kg_m3",
+            self.air_density_kg_m3,
+            1e-6,
+            0.1 * fluid_density_kg_m3,
+        )?;
+        in_range("vof.air_viscosity_m2_s", self.air_viscosity_m2_s, 1e-9, 1.0)?;
+        in_range("vof.max_courant", self.max_courant, 0.01, 1.0)?;
+        in_range("vof.max_dt_s", self.max_dt_s, 1e-8, t_end_s)?;
+        if let Some(h) = self.history_interval_s {
+            interval("vof.history_interval_s", h, t_end_s)?;
+        }
+        Ok(())
+    }
+}
