@@ -124,7 +124,7 @@ fn shifting_keeps_the_dam_break_front_and_the_mass() {
     let out = scratch("shifting");
     let (sum, sim) = run_with(s, &out, true).unwrap();
     assert_sane(&sum, &sim, 0.0, 4.0, 0.0);
-    assert!(sum.stage_seconds.shifting_s > 0.0, "shifting ran");
+    assert!(sum.stage_seconds.get("shifting") > 0.0, "shifting ran");
     // the consensus front at T = 1.54 is Z = 2.08; shifting must not move it beyond 5 %
     let front = compare::front::read_front(&out).unwrap();
     let z = compare::front::interpolate(&front, 1.54 / (2.0f64 * 9.81).sqrt()).unwrap();

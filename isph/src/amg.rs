@@ -20,8 +20,7 @@
 //! (46 at 16k particles, 355 at 1M, docs/convergence.md); a multigrid cycle removes error at
 //! every scale, so its iteration count stays nearly flat in N.
 
-use crate::krylov::spmv;
-use crate::sparse::{self, RowChunk};
+use crate::sparse::{self, spmv, RowChunk};
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use sprs::CsMat;

@@ -58,7 +58,7 @@ pub fn measure(n_target: usize, preconditioner: PreconditionerKind, warmup: u64,
     for _ in 0..warmup {
         sim.step(1.0).expect("benchmark step");
     }
-    let before = sim.times;
+    let before = sim.times.clone();
     let mut iters = 0usize;
     let t0 = Instant::now();
     for _ in 0..steps {
@@ -67,10 +67,11 @@ pub fn measure(n_target: usize, preconditioner: PreconditionerKind, warmup: u64,
     let wall = t0.elapsed().as_secs_f64();
     let d = |a: f64, b: f64| (a - b) * 1e3 / steps as f64;
     let ms = wall * 1e3 / steps as f64;
-    let neighbours_ms = d(sim.times.neighbours_s, before.neighbours_s);
-    let assembly_ms = d(sim.times.poisson_assembly_s, before.poisson_assembly_s);
-    let solve_ms = d(sim.times.poisson_solve_s, before.poisson_solve_s);
-    let preconditioner_ms = d(sim.times.poisson_preconditioner_s, before.poisson_preconditioner_s);
+    let stage = |name: &str| d(sim.times.get(name), before.get(name));
+    let neighbours_ms = stage("neighbours_start") + stage("neighbours") + stage("shifting.neighbours");
+    let assembly_ms = stage("projection.poisson_assembly");
+    let solve_ms = stage("projection.poisson_solve");
+    let preconditioner_ms = stage("projection.poisson_preconditioner");
     BenchRow {
         preconditioner,
         fluid_particles: sim.particles.n_fluid,
@@ -102,11 +103,36 @@ pub struct SceneBenchRow {
     pub min_dt_s: f64,
     /// Seconds in each stage.
     pub stages: StageTimes,
+    /// The scene's stages in the order of a step.
+    pub stage_order: Vec<&'static str>,
     pub mean_viscous_iterations: f64,
     pub mean_poisson_iterations: f64,
 }
 
 impl SceneBenchRow {
+    /// The timed names of the rows, in step order, each stage followed by its parts.
+    pub fn columns(rows: &[SceneBenchRow]) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for r in rows {
+            for name in &r.stage_order {
+                let mut names = vec![name.to_string()];
+                names.extend(
+                    r.stages
+                        .0
+                        .keys()
+                        .filter(|k| k.starts_with(&format!("{name}.")))
+                        .cloned(),
+                );
+                for n in names {
+                    if !out.contains(&n) {
+                        out.push(n);
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// Wall time to `t_end_s` [s], extrapolated at the rate reached when the budget ran out.
     pub fn projected_wall_s(&self) -> f64 {
         if self.simulated_s > 0.0 {
@@ -151,7 +177,8 @@ pub fn measure_scene(
         t_end_s,
         wall_s: t0.elapsed().as_secs_f64(),
         min_dt_s: min_dt,
-        stages: sim.times,
+        stage_order: sim.stages().iter().map(|s| s.name()).collect(),
+        stages: sim.times.clone(),
         mean_viscous_iterations: visc_it as f64 / steps,
         mean_poisson_iterations: poisson_it as f64 / steps,
     })

@@ -5,7 +5,7 @@
 //! particle array the next step reads, the step counters and the run's histories. Resuming
 //! rebuilds the particles from the scene (walls, masses, lattice density), checks that their
 //! number matches, and overwrites the state, so a resumed run takes the same steps as an
-//! uninterrupted one and ends in the same state, bit for bit (tested in `tests/faults.rs`).
+//! uninterrupted one and ends in the same state, bit for bit (tested in `isph/tests/cli.rs`).
 
 use crate::geometry::Vec2;
 use crate::output::{self, OutputError};
@@ -154,7 +154,7 @@ impl SimState {
             density: p.density.clone(),
             free_surface: p.free_surface.clone(),
             wall_dry: sim.wall_dry().to_vec(),
-            stage_seconds: sim.times,
+            stage_seconds: sim.times.clone(),
             wall_rest_density: if p.is_multiphase() {
                 p.rest_density[p.n_fluid..].to_vec()
             } else {
@@ -262,7 +262,13 @@ impl Checkpoint {
             p.rest_density[w] = r;
             p.mass[w] = r * dx * dx;
         }
-        sim.restore_counters(s);
+        sim.time = s.time_s;
+        sim.steps = s.steps;
+        sim.last_a_max = s.last_a_max;
+        sim.last_nu_max = s.last_nu_max;
+        sim.wall.dry.clone_from(&s.wall_dry);
+        sim.times.clone_from(&s.stage_seconds);
+        sim.nb_star = sim.neighbours_now();
         Ok(sim)
     }
 }

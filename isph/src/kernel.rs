@@ -124,6 +124,19 @@ impl Kernel {
     }
 }
 
+/// Kernel sum of a full square lattice of spacing dx (including the particle itself) [1/m^2]:
+/// times the particle mass, the density a particle deep inside the fluid sees.
+pub fn lattice_kernel_sum(kernel: &Kernel, dx: f64) -> f64 {
+    let n = (kernel.support() / dx).ceil() as i64 + 1;
+    let mut s = 0.0;
+    for j in -n..=n {
+        for i in -n..=n {
+            s += kernel.w(((i * i + j * j) as f64).sqrt() * dx);
+        }
+    }
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

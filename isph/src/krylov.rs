@@ -5,13 +5,11 @@
 //! Reductions are summed over fixed chunks in a fixed order, so that results are bit-identical
 //! for any number of threads.
 
+use crate::sparse::{fill, spmv, PARALLEL_MIN};
 use rayon::prelude::*;
 use sprs::CsMat;
 
 const CHUNK: usize = 4096;
-/// Below this length vector operations run on one thread: waking the pool costs more than the
-/// work (measured: 1.1 ms against 0.3 ms per BiCGSTAB iteration at 4k unknowns on 2 cores).
-const PARALLEL_MIN: usize = 65_536;
 
 /// How a solve ended.
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
@@ -33,32 +31,8 @@ pub fn dot(a: &[f64], b: &[f64]) -> f64 {
     partial.iter().sum()
 }
 
-/// out[k] = f(k) for every k, in parallel only for long vectors.
-fn fill(out: &mut [f64], f: impl Fn(usize, f64) -> f64 + Sync) {
-    if out.len() < PARALLEL_MIN {
-        out.iter_mut().enumerate().for_each(|(k, o)| *o = f(k, *o));
-    } else {
-        out.par_iter_mut().enumerate().for_each(|(k, o)| *o = f(k, *o));
-    }
-}
-
 fn norm(a: &[f64]) -> f64 {
     dot(a, a).sqrt()
-}
-
-/// y = A x.
-pub fn spmv(a: &CsMat<f64>, x: &[f64], y: &mut [f64]) {
-    let indptr = a.indptr();
-    let ip = indptr.raw_storage();
-    let idx = a.indices();
-    let val = a.data();
-    fill(y, |r, _| {
-        let mut s = 0.0;
-        for p in ip[r]..ip[r + 1] {
-            s += val[p] * x[idx[p]];
-        }
-        s
-    });
 }
 
 /// A preconditioner M ~ A: z = M^-1 r.

@@ -23,6 +23,7 @@ pub mod material;
 pub mod neighbours;
 pub mod output;
 pub mod particles;
+pub mod placement;
 pub mod pressure;
 pub mod progress;
 pub mod region;

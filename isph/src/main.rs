@@ -110,13 +110,23 @@ fn bench_scene(path: &std::path::Path, modes: &[String], t_end: Option<f64>, max
         scene.name,
         rayon::current_num_threads()
     );
-    println!("| viscous step | fluid particles | steps | simulated s | wall s | wall s to t_end | smallest dt s | neighbours | viscous stage | of which implicit solve | density, surface | Poisson assembly | Poisson solve | update | shifting | viscous iterations | Poisson iterations |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
-    for mode in modes {
-        let r = isph::bench::measure_scene(&scene, mode, t_end, max_wall)?;
-        let st = &r.stages;
+    let rows = modes
+        .into_iter()
+        .map(|mode| isph::bench::measure_scene(&scene, mode, t_end, max_wall))
+        .collect::<Result<Vec<_>, _>>()?;
+    let columns = isph::bench::SceneBenchRow::columns(&rows);
+    println!(
+        "| viscous step | fluid particles | steps | simulated s | wall s | wall s to t_end | smallest dt s | {} | viscous iterations | Poisson iterations |",
+        columns.join(" | ")
+    );
+    println!(
+        "|---|---:|---:|---:|---:|---:|---:|{}---:|---:|",
+        "---:|".repeat(columns.len())
+    );
+    for r in &rows {
+        let stages: Vec<String> = columns.iter().map(|c| format!("{:.2}", r.stages.get(c))).collect();
         println!(
-            "| {:?} | {} | {} | {:.4} | {:.1} | {:.1} | {:.2e} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} | {:.1} |",
+            "| {:?} | {} | {} | {:.4} | {:.1} | {:.1} | {:.2e} | {} | {:.1} | {:.1} |",
             r.mode,
             r.fluid_particles,
             r.steps,
@@ -124,14 +134,7 @@ fn bench_scene(path: &std::path::Path, modes: &[String], t_end: Option<f64>, max
             r.wall_s,
             r.projected_wall_s(),
             r.min_dt_s,
-            st.neighbours_s,
-            st.viscosity_s,
-            st.viscous_solve_s,
-            st.density_and_surface_s,
-            st.poisson_assembly_s,
-            st.poisson_solve_s,
-            st.update_s,
-            st.shifting_s,
+            stages.join(" | "),
             r.mean_viscous_iterations,
             r.mean_poisson_iterations
         );
@@ -263,6 +266,7 @@ fn real_main() -> Result<(), String> {
                 sim.kernel.h,
                 sim.scene.numerics.t_end_s
             );
+            println!("stages of a step: {}", sim.describe_stages().join(" -> "));
             Ok(())
         }
         Command::Bench {

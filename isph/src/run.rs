@@ -212,7 +212,9 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
             (sim, Some(checkpoint.run))
         }
     };
-    sim.fault = control.fault;
+    if let Some(f) = control.fault {
+        sim.inject_fault(f);
+    }
     let t_end = sim.scene.numerics.t_end_s;
     let dx = sim.scene.numerics.dx_m;
     let history_dt = sim.scene.output.history_interval_s.unwrap_or(t_end / 200.0);
@@ -528,7 +530,7 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
         },
         wall_corrections: st.wall_corrections,
         particle_steps_per_s: sim.steps as f64 * sim.particles.n_fluid as f64 / sim.times.total().max(1e-12),
-        stage_seconds: sim.times,
+        stage_seconds: sim.times.clone(),
         output_times_s: out_times,
         last_good_checkpoint: last_good.as_ref().map(|p| p.display().to_string()),
     };

@@ -1,15 +1,13 @@
-//! Solid walls: wall particles on the fluid lattice, the pressure and velocity they carry, and
+//! Walls as geometry: polylines with a solid side, the wall particles on the fluid lattice, and
 //! the guarantee that no fluid particle crosses a wall.
 //!
 //! Wall particles fill a band of the solid as thick as the kernel support, on the same square
 //! lattice as the fluid, so that a fluid particle next to a wall sees a full kernel support.
-//! Their pressure is extrapolated from the fluid with the hydrostatic correction of Adami, Hu &
-//! Adams (2012, Eq. 27), which imposes dP/dn = rho g.n at the wall; their velocity for the viscous
-//! term is the mirror of the fluid's (no-slip) or its copy (free slip), Adami et al. (2012, Eq. 22).
+//! What they carry (pressure, velocity) is the business of the wall methods (`adami2012`,
+//! `morris1997`).
 
-use super::config::{SolidSide, WallSlip};
+use super::config::{SolidSide, Wall, WallSlip};
 use crate::geometry::{segment_crossing, Polyline, Vec2};
-use crate::scene::Scene;
 
 /// One wall of the scene, ready for geometry queries.
 #[derive(Debug, Clone)]
@@ -35,13 +33,12 @@ pub struct Walls {
 }
 
 impl Walls {
-    pub fn from_scene(scene: &Scene) -> Self {
-        let dx = scene.numerics.dx_m;
-        let support = 2.0 * scene.h();
+    /// The walls of a scene at spacing `dx` [m] with smoothing length `h` [m].
+    pub fn new(walls: &[Wall], dx: f64, h: f64) -> Self {
+        let support = 2.0 * h;
         let layers = (support / dx - 1e-9).ceil();
         let band = layers * dx;
-        let shapes = scene
-            .walls
+        let shapes = walls
             .iter()
             .map(|w| {
                 let line = Polyline::new(w.points_m.iter().map(|p| Vec2::new(p[0], p[1])).collect());

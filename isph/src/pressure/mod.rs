@@ -5,12 +5,13 @@
 pub mod config;
 pub mod poisson;
 
+use crate::boundary::adami2012::WallPressure;
+use crate::boundary::WallState;
 use crate::geometry::Vec2;
 use crate::krylov::{self, Ilu0, Preconditioner, SolveReport};
 use crate::neighbours::Neighbours;
 use crate::particles::Particles;
-use crate::scene::{FreeSurfaceSettings, PreconditionerKind, PressureSettings, PressureSolverKind};
-use poisson::WallPressure;
+use config::{FreeSurfaceSettings, PreconditionerKind, PressureSettings, PressureSolverKind};
 use rayon::prelude::*;
 
 /// What the projection did.
@@ -91,7 +92,7 @@ fn pin_if_closed(p: &Particles) -> Option<usize> {
 /// (V_j - V_i): the printed (V_i - V_j) has the opposite sign of a divergence when paired with
 /// grad_i W_ij. Wall particles carry `v_wall`, the Shepard mean of the fluid's V*, so a wall adds
 /// no spurious jump: the no-penetration condition enters through the wall pressure instead
-/// (`poisson::WallPressure`).
+/// (`boundary::adami2012::WallPressure`).
 pub fn divergence_source(
     p: &Particles,
     nb: &Neighbours,
@@ -127,8 +128,6 @@ pub fn divergence_source(
 pub struct PoissonInputs<'a> {
     /// Predicted velocities V* of the fluid particles [m/s].
     pub vstar: &'a [Vec2],
-    /// Unit normal of wall particle n_fluid + k, pointing into the fluid.
-    pub wall_normal: &'a [Vec2],
     /// Time step [s].
     pub dt: f64,
     /// Gravity [m/s^2].
@@ -140,17 +139,16 @@ pub struct PoissonInputs<'a> {
 }
 
 /// Solves Eq. (15) for the pressure at t + dt, warm-started from the pressure in `p`, and fills
-/// the wall pressures. `p.density` and `p.free_surface` must be those at r*. `wall_dry` marks
+/// the wall pressures. `p.density` and `p.free_surface` must be those at r*. `walls.dry` marks
 /// the wall particles held at P = 0 and is updated for the next step.
 pub fn solve_pressure(
     p: &mut Particles,
     nb: &Neighbours,
     input: &PoissonInputs,
-    wall_dry: &mut [bool],
+    walls: &mut WallState,
 ) -> (ProjectionReport, WallPressure) {
     let PoissonInputs {
         vstar,
-        wall_normal,
         dt,
         g,
         eta,
@@ -159,7 +157,7 @@ pub fn solve_pressure(
     } = *input;
     let t0 = std::time::Instant::now();
     let accel: Vec<Vec2> = vstar.par_iter().map(|v| v / dt).collect();
-    let wall = WallPressure::new(p, nb, &accel, wall_normal, g, wall_dry);
+    let wall = WallPressure::new(p, nb, &accel, &walls.normal, g, &walls.dry);
     let v_wall = wall.wall_mean(p, nb, vstar);
     let source = divergence_source(p, nb, vstar, &v_wall, dt, settings.density_relaxation);
     let pinned = pin_if_closed(p);
@@ -209,7 +207,7 @@ pub fn solve_pressure(
     }
     // a closed domain has pressure up to a constant (pinned at 0 somewhere), so negative wall
     // pressures there are not suction at a dry wall
-    wall.apply(p, nb, wall_dry, pinned.is_none());
+    wall.apply(p, nb, &mut walls.dry, pinned.is_none());
     let report = ProjectionReport {
         solve: rep,
         unknowns: sys.particle.len(),

@@ -6,12 +6,12 @@
 //!   L_i = sum_j m_j 8/(rho_i + rho_j)^2 (P_i - P_j) r_ij . grad_i W_ij / (r_ij^2 + eta^2),
 //!
 //! and the source is Eq. (19), div V* / dt. Wall particles are not unknowns: their pressure is
-//! the affine extrapolation P_w = sum_f omega_wf P_f + kappa_w of `boundary`, substituted into the
+//! the affine extrapolation P_w = sum_f omega_wf P_f + kappa_w of `boundary::adami2012`, substituted into the
 //! rows of the fluid particles that see them. That substitution is what makes the matrix
 //! non-symmetric next to walls; away from walls the matrix is symmetric and an M-matrix.
 //! Rows are multiplied by -1, so the diagonal is positive.
 
-use crate::geometry::Vec2;
+use crate::boundary::adami2012::WallPressure;
 use crate::neighbours::Neighbours;
 use crate::particles::Particles;
 use crate::sparse::{self, RowChunk};
@@ -28,99 +28,6 @@ type ChunkRows = (RowChunk, Vec<f64>, bool);
 /// outermost particles, where the surface of the fluid they represent lies (a column of N
 /// particles of spacing dx is N dx deep), so a tank at rest gets P = rho g (H - y).
 const AIR_FACTOR: f64 = 2.0;
-
-/// Affine wall pressure P_w = sum_f omega_wf P_f + kappa_w, omega_wf = W_wf / sum_f W_wf.
-///
-/// kappa_w extends the pressure from each fluid neighbour f to the wall particle along
-/// r_wf = r_w - r_f with the gradient the momentum equation prescribes there (Adami, Hu & Adams
-/// 2012, Eq. 27): normal to the wall, the projection's Neumann condition
-/// dP/dn = rho (V*.n) / dt, which makes V_{t+1}.n = 0 at a wall at rest; along the wall, the
-/// hydrostatic rho g.t of a fluid that does not accelerate there. For a fluid at rest both give
-/// rho g . r_wf, so a tank at rest has exactly linear wall pressures:
-///
-///   kappa_w = sum_f omega_wf rho_f [ (V*_f/dt . n)(n . r_wf) + (g . t)(t . r_wf) ].
-///
-/// A wall particle above the free surface would get a negative, suction pressure from that
-/// extension, which pulls the fluid up the wall; walls see air there, so wall pressure is clipped
-/// at 0: a wall particle whose extrapolated pressure was negative at the previous step (`dry`)
-/// is held at P = 0 in the system, and negative values are clipped after the solve.
-#[derive(Debug, Clone, Default)]
-pub struct WallPressure {
-    /// 1 / sum_f W_wf per wall particle (0 for a wall with no fluid neighbour: P_w = 0).
-    pub inv_wsum: Vec<f64>,
-    /// kappa_w [Pa].
-    pub kappa: Vec<f64>,
-}
-
-impl WallPressure {
-    /// `accel[f]` = V*_f / dt of every fluid particle, `normal[k]` the unit normal of wall
-    /// particle n_fluid + k, pointing into the fluid.
-    pub fn new(p: &Particles, nb: &Neighbours, accel: &[Vec2], normal: &[Vec2], g: Vec2, dry: &[bool]) -> Self {
-        let nf = p.n_fluid;
-        let (inv_wsum, kappa) = (p.n_fluid..p.len())
-            .into_par_iter()
-            .map(|w| {
-                let n = normal[w - nf];
-                let t = Vec2::new(-n.y, n.x);
-                let mut ws = 0.0;
-                let mut k = 0.0;
-                for q in nb.range(w) {
-                    let f = nb.j[q] as usize;
-                    ws += nb.w[q];
-                    let r = nb.rij[q];
-                    k += nb.w[q] * p.density[f] * (accel[f].dot(&n) * n.dot(&r) + g.dot(&t) * t.dot(&r));
-                }
-                if ws > 0.0 && !dry[w - nf] {
-                    (1.0 / ws, k / ws)
-                } else {
-                    (0.0, 0.0)
-                }
-            })
-            .unzip();
-        Self { inv_wsum, kappa }
-    }
-
-    /// Shepard mean of a fluid vector field at every wall particle.
-    pub fn wall_mean(&self, p: &Particles, nb: &Neighbours, v: &[Vec2]) -> Vec<Vec2> {
-        (p.n_fluid..p.len())
-            .into_par_iter()
-            .map(|w| {
-                let mut s = Vec2::zeros();
-                for q in nb.range(w) {
-                    s += v[nb.j[q] as usize] * nb.w[q];
-                }
-                s * self.inv_wsum[w - p.n_fluid]
-            })
-            .collect()
-    }
-
-    /// Fills the pressure of every wall particle from the fluid pressures, clipped at 0, and
-    /// marks in `dry` the wall particles whose extrapolation was negative. With `clip` false (a
-    /// closed domain, where pressure is relative) nothing is clipped and no wall is dry.
-    pub fn apply(&self, p: &mut Particles, nb: &Neighbours, dry: &mut [bool], clip: bool) {
-        let nf = p.n_fluid;
-        let (fluid, wall) = p.pressure.split_at_mut(nf);
-        wall.par_iter_mut()
-            .zip(dry.par_iter_mut())
-            .enumerate()
-            .for_each(|(k, (pw, d))| {
-                let w = nf + k;
-                let mut s = 0.0;
-                for q in nb.range(w) {
-                    s += nb.w[q] * fluid[nb.j[q] as usize];
-                }
-                let raw = s * self.inv_wsum[k] + self.kappa[k];
-                if clip {
-                    // a wall particle with no fluid neighbour is dry as well
-                    *d = raw < 0.0 || self.inv_wsum[k] == 0.0 && nb.range(w).is_empty();
-                    *pw = raw.max(0.0);
-                } else {
-                    *d = false;
-                    *pw = raw;
-                }
-            });
-    }
-}
 
 /// The assembled system A P = b over the unknown particles.
 pub struct PoissonSystem {
@@ -153,7 +60,7 @@ pub enum Surface {
     Dirichlet,
     /// Free-surface particles add `full - sum_j c_ij` (ghost air at P = 0) to their diagonal,
     /// `full[k]` being sum_j c_ij over a full lattice of phase k.
-    GhostAir { full: [f64; crate::scene::MAX_PHASES] },
+    GhostAir { full: [f64; crate::material::MAX_PHASES] },
 }
 
 /// sum_j c_ij of Eq. (21) over a full square lattice at rho_0: what a particle deep in the fluid

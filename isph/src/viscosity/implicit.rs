@@ -5,8 +5,8 @@
 //!
 //! with the viscosity mu of the step's start (a lagged, Picard linearisation). For a wall
 //! neighbour j the wall velocity of the step's start (the mirrored fluid velocity, see
-//! `operators::viscous_velocities`) goes to the right-hand side; with the pair mirror
-//! (v_w = -r v_i, `operators::pair_mirror_ratios`) the pair adds dt c_iw (1 + r) to the
+//! `boundary::adami2012::viscous_velocities`) goes to the right-hand side; with the pair mirror
+//! (v_w = -r v_i, `boundary::morris1997::pair_mirror_ratios`) the pair adds dt c_iw (1 + r) to the
 //! diagonal instead, implicit in v_i. Either way the matrix is
 //! I + dt L with L a weighted graph Laplacian: symmetric, diagonally dominant and positive
 //! definite for any dt and any viscosity, hence solved by preconditioned conjugate gradients

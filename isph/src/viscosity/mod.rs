@@ -17,19 +17,16 @@ pub mod config;
 pub mod implicit;
 pub mod operators;
 
-pub use operators::{
-    morris, pair_gradient, pair_mirror_ratios, shear_rate, stress_divergence, velocity_gradients, viscous_velocities,
-    WallParticles,
-};
+pub use operators::{morris, pair_gradient, shear_rate, stress_divergence, velocity_gradients};
 
-use crate::boundary::Walls;
+use crate::boundary::{WallState, WallVelocity, Walls};
 use crate::geometry::Vec2;
 use crate::krylov::SolveReport;
 use crate::neighbours::Neighbours;
 use crate::particles::Particles;
 use crate::rheology::Law;
-use crate::scene::{PairRate, Scene, Turbulence, ViscosityMode, ViscousOperator, WallVelocity};
 use crate::turbulence::Smagorinsky;
+use config::{PairRate, ViscousOperator};
 use rayon::prelude::*;
 
 /// Everything the viscous stage needs, assembled from the scene's declared physics.
@@ -100,37 +97,6 @@ pub struct ViscousStep {
 }
 
 impl ViscousModel {
-    /// The model of a viscous scene, None for an inviscid one.
-    pub fn from_scene(scene: &Scene, h: f64) -> Option<Self> {
-        if !scene.is_viscous() {
-            return None;
-        }
-        let laws = scene
-            .materials()
-            .iter()
-            .map(|m| m.rheology.law().unwrap_or(Law::Newtonian { mu_pa_s: 0.0 }))
-            .collect();
-        let turbulence = scene.turbulence.as_ref().map(|t| match *t {
-            Turbulence::Smagorinsky { constant, wall_damping } => Smagorinsky {
-                constant,
-                filter_width_m: scene.numerics.dx_m,
-                wall_damping,
-            },
-        });
-        Some(Self {
-            laws,
-            turbulence,
-            operator: scene.fluid.viscous_operator,
-            implicit: scene.viscosity_mode() == ViscosityMode::Implicit,
-            tolerance: scene.numerics.viscosity.tolerance,
-            max_iterations: scene.numerics.viscosity.max_iterations,
-            eta_m: scene.numerics.pressure.eta_over_h * h,
-            pair_rate: scene.numerics.viscosity.pair_rate,
-            wall_velocity: scene.numerics.viscosity.wall_velocity,
-            min_wall_distance_m: 0.5 * scene.numerics.dx_m,
-        })
-    }
-
     fn all_newtonian(&self) -> bool {
         self.laws.iter().all(|l| matches!(l, Law::Newtonian { .. }))
     }
@@ -219,7 +185,7 @@ impl ViscousModel {
     }
 
     /// One viscosity per pair of the fluid rows (see the module comment); `ratios` as in
-    /// `operators::neighbour_velocity`.
+    /// `boundary::morris1997::neighbour_velocity`.
     #[allow(clippy::too_many_arguments)]
     fn pair_viscosities(
         &self,
@@ -244,7 +210,7 @@ impl ViscousModel {
                         0.5 * (mu[i] + mu[j])
                     } else {
                         let gj = (j < nf).then(|| &grads[j]);
-                        let vj = operators::neighbour_velocity(v, i, j, q, ratios);
+                        let vj = crate::boundary::morris1997::neighbour_velocity(v, i, j, q, ratios);
                         let g = pair_gradient(&grads[i], gj, v[i], vj, nb.rij[q], self.pair_rate);
                         let eddy = mu_t.map_or(0.0, |t| 0.5 * (t[i] + if j < nf { t[j] } else { t[i] }));
                         let rate = shear_rate(&g);
@@ -278,36 +244,24 @@ impl ViscousModel {
         out
     }
 
-    /// The pair-mirror ratios of `pair_mirror_ratios`, empty for the Shepard mirror.
-    fn mirror_ratios(&self, p: &Particles, nb: &Neighbours, wp: WallParticles) -> Vec<f64> {
-        match self.wall_velocity {
-            WallVelocity::Pair => pair_mirror_ratios(p, nb, wp, self.min_wall_distance_m),
-            WallVelocity::Shepard => Vec::new(),
-        }
+    /// The velocities the viscous term sees and the pair-mirror ratios, by the scene's wall
+    /// method (`boundary::viscous_wall_velocities`).
+    fn wall_velocities(&self, p: &Particles, nb: &Neighbours, ws: &WallState) -> (Vec<Vec2>, Vec<f64>) {
+        crate::boundary::viscous_wall_velocities(self.wall_velocity, p, nb, ws, self.min_wall_distance_m)
     }
 
     /// Fields at the present state for output (neighbours at the present positions).
-    pub fn fields_now(&self, p: &Particles, nb: &Neighbours, walls: &Walls, wp: WallParticles) -> ViscousFields {
-        let v = viscous_velocities(p, nb, wp.free_slip);
-        let ratios = self.mirror_ratios(p, nb, wp);
+    pub fn fields_now(&self, p: &Particles, nb: &Neighbours, walls: &Walls, ws: &WallState) -> ViscousFields {
+        let (v, ratios) = self.wall_velocities(p, nb, ws);
         let grads = velocity_gradients(p, nb, &v, self.gradient_rows(p).max(p.n_fluid), &ratios);
         self.fields(p, nb, &v, &grads, walls, &ratios)
     }
 
     /// V* = V_t + (g + (1/rho) div tau) dt, Eqs. (13)-(14), with the viscous term explicit or
     /// implicit. `nb` lists neighbours at r_t.
-    pub fn step(
-        &self,
-        p: &Particles,
-        nb: &Neighbours,
-        walls: &Walls,
-        wp: WallParticles,
-        g: Vec2,
-        dt: f64,
-    ) -> ViscousStep {
+    pub fn step(&self, p: &Particles, nb: &Neighbours, walls: &Walls, ws: &WallState, g: Vec2, dt: f64) -> ViscousStep {
         let nf = p.n_fluid;
-        let v = viscous_velocities(p, nb, wp.free_slip);
-        let ratios = self.mirror_ratios(p, nb, wp);
+        let (v, ratios) = self.wall_velocities(p, nb, ws);
         let grads = velocity_gradients(p, nb, &v, self.gradient_rows(p), &ratios);
         let fields = self.fields(p, nb, &v, &grads, walls, &ratios);
         let start: Vec<Vec2> = p.vel[..nf].par_iter().map(|v| v + g * dt).collect();

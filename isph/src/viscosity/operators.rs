@@ -10,89 +10,17 @@
 //! viscosity enters as one value per particle, so a rheology (Herschel-Bulkley) or an eddy
 //! viscosity (Smagorinsky) only has to fill that array.
 //!
-//! Wall particles carry the mirrored fluid velocity v_w = -sum_f omega_wf v_f for no-slip and
-//! the copy +sum_f omega_wf v_f for free slip (Adami et al. 2012, Eq. 22, walls at rest).
+//! Wall particles show the velocity of the wall method the scene chose (`boundary`): the
+//! Adami et al. (2012) mirror per wall particle, or the Morris et al. (1997) mirror per pair
+//! (`boundary::morris1997::neighbour_velocity`).
 
+use crate::boundary::morris1997::neighbour_velocity;
 use crate::geometry::Vec2;
 use crate::neighbours::Neighbours;
 use crate::particles::Particles;
-use crate::scene::PairRate;
+use crate::viscosity::config::PairRate;
 use nalgebra::Matrix2;
 use rayon::prelude::*;
-
-/// Velocity of every particle as the viscous term sees it: the fluid's own, and at walls the
-/// extrapolation above. `free_slip[k]` refers to wall particle `n_fluid + k`.
-pub fn viscous_velocities(p: &Particles, nb: &Neighbours, free_slip: &[bool]) -> Vec<Vec2> {
-    let nf = p.n_fluid;
-    let mut v = p.vel.clone();
-    v[nf..].par_iter_mut().enumerate().for_each(|(k, vw)| {
-        let w = nf + k;
-        let mut s = Vec2::zeros();
-        let mut ws = 0.0;
-        for q in nb.range(w) {
-            s += p.vel[nb.j[q] as usize] * nb.w[q];
-            ws += nb.w[q];
-        }
-        *vw = if ws > 0.0 {
-            let mean = s / ws;
-            if free_slip[k] {
-                mean
-            } else {
-                -mean
-            }
-        } else {
-            Vec2::zeros()
-        };
-    });
-    v
-}
-
-/// The wall particles as the viscous term sees them; entry k is particle `n_fluid + k`.
-#[derive(Debug, Clone, Copy)]
-pub struct WallParticles<'a> {
-    /// Whether the particle's wall is free-slip.
-    pub free_slip: &'a [bool],
-    /// Unit normal of the particle's wall, from the solid into the fluid.
-    pub normal: &'a [Vec2],
-    /// Depth of the particle behind its wall's line [m].
-    pub depth_m: &'a [f64],
-}
-
-/// The pair mirror of Morris, Fox & Zhu (1997): a no-slip wall particle w shows fluid particle
-/// i the velocity v_w = -(d_w / d_i) v_i, with d_w the depth of w behind its wall and d_i the
-/// distance of i from w's wall line (its tangent at w, at least `min_dist_m`), which
-/// extrapolates v_i linearly through zero on the wall. Returns d_w / d_i for every pair of the
-/// fluid rows of `nb` with a no-slip wall neighbour, NaN for every other pair.
-pub fn pair_mirror_ratios(p: &Particles, nb: &Neighbours, walls: WallParticles, min_dist_m: f64) -> Vec<f64> {
-    let nf = p.n_fluid;
-    let mut out = vec![f64::NAN; nb.start[nf]];
-    nb.split_rows(&mut out, nf)
-        .into_par_iter()
-        .enumerate()
-        .for_each(|(i, row)| {
-            for (k, q) in nb.range(i).enumerate() {
-                let j = nb.j[q] as usize;
-                if j < nf || walls.free_slip[j - nf] {
-                    continue;
-                }
-                let w = j - nf;
-                // r_ij . n is the height of i above w; minus w's depth, i's distance from the line
-                let d_i = (nb.rij[q].dot(&walls.normal[w]) - walls.depth_m[w]).max(min_dist_m);
-                row[k] = walls.depth_m[w].max(0.0) / d_i;
-            }
-        });
-    out
-}
-
-/// Velocity of neighbour j (pair q) of fluid particle i as the viscous term sees it: `v[j]`, or
-/// for a pair-mirrored wall pair (`ratios[q]` not NaN, see `pair_mirror_ratios`) -ratios[q] v_i.
-#[inline]
-pub fn neighbour_velocity(v: &[Vec2], i: usize, j: usize, q: usize, ratios: &[f64]) -> Vec2 {
-    match ratios.get(q) {
-        Some(r) if !r.is_nan() => -v[i] * *r,
-        _ => v[j],
-    }
-}
 
 /// Velocity gradient tensor G_ab = d v_a / d x_b, Eq. (24), of particles `0..rows`: `p.n_fluid`
 /// for the fluid, `p.len()` to include the walls (which only Eq. 23 needs).

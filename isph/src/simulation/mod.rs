@@ -1,0 +1,419 @@
+//! Time stepping of the divergence-free projection ISPH (paper Sec. 3b). A step is an ordered
+//! list of stages (`stages`) built once from what the scene declares (`build`); the loop in
+//! `Simulation::step` runs them, times each by its name and checks what each produced.
+//!
+//! A step is computed into new arrays and committed only if every value is finite, so a run that
+//! goes unstable stops with the last good state and a diagnostic.
+
+pub mod build;
+pub mod stages;
+
+pub use stages::{Fault, Stage};
+
+use crate::boundary::{WallState, Walls};
+use crate::diagnostics;
+use crate::geometry::Vec2;
+use crate::kernel::{lattice_kernel_sum, Kernel};
+use crate::krylov::SolveReport;
+use crate::neighbours::{self, Neighbours, PeriodicX};
+use crate::particles::Particles;
+use crate::pressure::ProjectionReport;
+use crate::scene::Scene;
+use crate::timestep::{self, FlowState, Limiter};
+use crate::viscosity::{ViscousFields, ViscousModel};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// Why a run could not start or had to stop.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error(
+        "scene `{scene}`: fluid.regions make no fluid particle: they lie entirely inside walls or are thinner than dx"
+    )]
+    NoFluid { scene: String },
+    #[error(
+        "unstable at step {step}, t = {time_s:.6} s: particle {particle} has non-finite {quantity} after the {stage}"
+    )]
+    NonFinite {
+        step: u64,
+        time_s: f64,
+        particle: usize,
+        quantity: &'static str,
+        /// The stage of the step where the first non-finite value appeared.
+        stage: &'static str,
+    },
+    #[error("time step collapsed at step {step}, t = {time_s:.6} s: dt = {dt_s:.3e} s (limited by {limiter}) is below 1e-6 of the largest step; the flow is blowing up")]
+    StepCollapsed {
+        step: u64,
+        time_s: f64,
+        dt_s: f64,
+        limiter: &'static str,
+    },
+    #[error("time step too large at step {step}, t = {time_s:.6} s: the fixed dt = {dt_s:.3e} s gives a Courant number |v|max dt / h = {courant:.2} above {max}; use dt <= {limit_s:.3e} s or an adaptive step")]
+    StepTooLarge {
+        step: u64,
+        time_s: f64,
+        dt_s: f64,
+        courant: f64,
+        max: f64,
+        /// The largest fixed step that would have been allowed [s].
+        limit_s: f64,
+    },
+    #[error("particle {particle} escaped the walls at step {step}, t = {time_s:.6} s, position ({x:.4}, {y:.4}) m ({count} particles outside)")]
+    Escaped {
+        step: u64,
+        time_s: f64,
+        particle: usize,
+        x: f64,
+        y: f64,
+        /// How many fluid particles were outside.
+        count: usize,
+    },
+}
+
+/// Seconds spent in each stage of the step, by the stage's name (`Stage::name`); a name with a
+/// dot is a part of the stage before the dot (`projection.poisson_solve`), already counted in it.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+#[serde(transparent)]
+pub struct StageTimes(pub BTreeMap<String, f64>);
+
+impl StageTimes {
+    /// Adds `seconds` to `name`.
+    pub fn add(&mut self, name: &str, seconds: f64) {
+        *self.0.entry(name.to_string()).or_insert(0.0) += seconds;
+    }
+
+    /// Seconds of `name` [s]; 0 for a stage the scene does not have.
+    pub fn get(&self, name: &str) -> f64 {
+        self.0.get(name).copied().unwrap_or(0.0)
+    }
+
+    /// Seconds of all stages (their parts not counted twice) [s].
+    pub fn total(&self) -> f64 {
+        self.0.iter().filter(|(k, _)| !k.contains('.')).map(|(_, v)| v).sum()
+    }
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy)]
+pub struct StepReport {
+    pub dt: f64,
+    pub limiter: Limiter,
+    pub projection: ProjectionReport,
+    /// The implicit viscous solve, if the scene has one.
+    pub viscous: Option<SolveReport>,
+    pub wall_corrections: usize,
+}
+
+/// The intermediate arrays of one step, passed from stage to stage.
+#[derive(Default)]
+pub(crate) struct StepState {
+    /// [s]
+    pub dt: f64,
+    /// Neighbours at r_t with a skin (viscous scenes).
+    pub nb_start: Option<Neighbours>,
+    /// Predicted velocity V* of the fluid particles [m/s].
+    pub vstar: Vec<Vec2>,
+    /// The implicit viscous solve, if any.
+    pub viscous: Option<SolveReport>,
+    /// Largest kinematic viscosity of the viscous stage [m^2/s].
+    pub nu_max: Option<f64>,
+    /// Positions at r_t while the particles sit at r* [m].
+    pub pos_t: Vec<Vec2>,
+    /// Neighbours at r*.
+    pub nb: Neighbours,
+    pub projection: ProjectionReport,
+    /// The new fluid positions [m] and velocities [m/s] of a committing stage.
+    pub r: Vec<Vec2>,
+    pub v: Vec<Vec2>,
+    /// Particles a wall had to correct.
+    pub corrections: usize,
+    /// Largest fluid acceleration of the step [m/s^2].
+    pub a_max: f64,
+}
+
+pub struct Simulation {
+    pub scene: Scene,
+    pub kernel: Kernel,
+    pub walls: Walls,
+    /// Normals, depths, slip and dry flags of the wall particles.
+    pub wall: WallState,
+    pub particles: Particles,
+    pub periodic: Option<PeriodicX>,
+    /// Kernel sum of a full lattice [1/m^2].
+    pub lattice_sum: f64,
+    pub gravity: Vec2,
+    pub time: f64,
+    pub steps: u64,
+    pub times: StageTimes,
+    /// Largest fluid acceleration of the last step [m/s^2].
+    pub last_a_max: f64,
+    /// The viscous stage, if the scene is viscous.
+    pub viscous: Option<ViscousModel>,
+    /// Largest kinematic viscosity of the last step [m^2/s] (the rest viscosity at the start).
+    pub last_nu_max: f64,
+    /// How P = 0 at the free surface enters the Poisson equation.
+    surface: crate::pressure::poisson::Surface,
+    /// The stages of a step, in order.
+    stages: Vec<Stage>,
+    /// Neighbours at the last r* (for front and diagnostics).
+    pub nb_star: Neighbours,
+    domain_lo: Vec2,
+    domain_hi: Vec2,
+}
+
+/// The first particle with a non-finite value in `v`, as the error of `stage`.
+fn first_non_finite(
+    v: &[Vec2],
+    step: u64,
+    time_s: f64,
+    quantity: &'static str,
+    stage: &'static str,
+) -> Result<(), SimError> {
+    match v.iter().position(|q| !(q.x.is_finite() && q.y.is_finite())) {
+        None => Ok(()),
+        Some(particle) => Err(SimError::NonFinite {
+            step,
+            time_s,
+            particle,
+            quantity,
+            stage,
+        }),
+    }
+}
+
+impl Simulation {
+    pub fn new(scene: Scene) -> Result<Self, SimError> {
+        let walls = Walls::new(&scene.walls, scene.numerics.dx_m, scene.h());
+        let particles = crate::placement::place(&scene, &walls);
+        if particles.n_fluid == 0 {
+            return Err(SimError::NoFluid {
+                scene: scene.name.clone(),
+            });
+        }
+        let kernel = Kernel::new(scene.numerics.kernel, scene.h());
+        let lattice_sum = lattice_kernel_sum(&kernel, scene.numerics.dx_m);
+        let periodic = scene.periodic.as_ref().map(|p| PeriodicX {
+            x_min: p.x_min_m,
+            x_max: p.x_max_m,
+        });
+        let wall = WallState::new(&walls, &particles);
+        let mut lo = Vec2::repeat(f64::INFINITY);
+        let mut hi = Vec2::repeat(f64::NEG_INFINITY);
+        for q in &particles.pos {
+            lo = lo.inf(q);
+            hi = hi.sup(q);
+        }
+        let g = Vec2::new(scene.gravity_m_s2[0], scene.gravity_m_s2[1]);
+        let viscous = build::viscous_model(&scene, kernel.h);
+        let last_nu_max = viscous
+            .as_ref()
+            .map_or(0.0, |v| v.max_rest_viscosity() / particles.min_rest_density());
+        let mut sim = Self {
+            last_nu_max,
+            surface: build::surface_condition(&scene, &kernel),
+            stages: build::stages(&scene),
+            viscous,
+            kernel,
+            walls,
+            wall,
+            periodic,
+            lattice_sum,
+            gravity: g,
+            time: 0.0,
+            steps: 0,
+            times: StageTimes::default(),
+            last_a_max: g.norm(),
+            nb_star: Neighbours::default(),
+            domain_lo: lo,
+            domain_hi: hi,
+            particles,
+            scene,
+        };
+        let nb = sim.neighbours_now();
+        if sim.particles.is_multiphase() {
+            crate::boundary::update_wall_rest_density(&mut sim.particles, &nb, sim.scene.numerics.dx_m);
+        }
+        crate::pressure::kernel_density(&mut sim.particles, &nb, sim.kernel.w(0.0), sim.lattice_sum);
+        crate::pressure::detect_free_surface(&mut sim.particles, &nb, &sim.scene.numerics.free_surface);
+        sim.nb_star = nb;
+        Ok(sim)
+    }
+
+    /// The stages of a step, in order.
+    pub fn stages(&self) -> &[Stage] {
+        &self.stages
+    }
+
+    /// The stages with the parts each runs (`build::describe`).
+    pub fn describe_stages(&self) -> Vec<String> {
+        build::describe(&self.stages, self.viscous.as_ref())
+    }
+
+    /// Puts a NaN into one particle's predicted velocity at one step (tests of the fault
+    /// handling): a stage inserted after the predictor.
+    pub fn inject_fault(&mut self, fault: Fault) {
+        let k = self
+            .stages
+            .iter()
+            .position(|s| matches!(s, Stage::Predictor | Stage::ViscousPredictor))
+            .map_or(0, |k| k + 1);
+        self.stages.insert(k, Stage::InjectFault(fault));
+    }
+
+    /// The paper's name of the predictor stage, for diagnostics.
+    fn predictor_label(&self) -> &'static str {
+        if self.viscous.is_some() {
+            "viscous predictor (Eqs. 12-14)"
+        } else {
+            "predictor (Eqs. 12-14)"
+        }
+    }
+
+    /// Wall particles held at P = 0 because they are above the free surface.
+    pub fn wall_dry(&self) -> &[bool] {
+        &self.wall.dry
+    }
+
+    /// Neighbours at the present positions.
+    pub fn neighbours_now(&self) -> Neighbours {
+        neighbours::build(&self.particles.pos, self.particles.n_fluid, &self.kernel, self.periodic)
+    }
+
+    /// Viscosity fields at the present state (for output), if the scene is viscous.
+    pub fn viscous_fields_now(&self) -> Option<ViscousFields> {
+        let model = self.viscous.as_ref()?;
+        let nb = self.neighbours_now();
+        Some(model.fields_now(&self.particles, &nb, &self.walls, &self.wall))
+    }
+
+    /// The step the controller allows now, clipped to land on `next_event`.
+    pub fn next_dt(&self, next_event: f64) -> (f64, Limiter) {
+        let (dt, lim) = timestep::choose(&self.scene.numerics.time_step, &self.flow_state());
+        timestep::clip_to_event(self.time, dt, lim, next_event)
+    }
+
+    fn flow_state(&self) -> FlowState {
+        FlowState {
+            h: self.kernel.h,
+            v_max: diagnostics::max_speed(&self.particles),
+            a_max: self.last_a_max,
+            // the explicit viscous limit, from the largest viscosity of the last step
+            nu_max: self.viscous.as_ref().filter(|v| !v.implicit).map(|_| self.last_nu_max),
+        }
+    }
+
+    /// Advances the state by one step ending no later than `next_event`. On an error the state
+    /// is left as it was before the step (the last good state).
+    pub fn step(&mut self, next_event: f64) -> Result<StepReport, SimError> {
+        // the projection writes pressure, density and surface flags in place: keep them
+        let saved = (self.particles.clone(), self.wall.dry.clone());
+        let result = self.try_step(next_event);
+        if result.is_err() {
+            (self.particles, self.wall.dry) = saved;
+        }
+        result
+    }
+
+    /// The step the controller allows, refused when it collapsed (a blow-up) or, fixed, exceeds
+    /// the largest Courant number.
+    fn checked_dt(&self, next_event: f64) -> Result<(f64, Limiter), SimError> {
+        let (dt, limiter) = self.next_dt(next_event);
+        // an adaptive step that shrinks a million-fold is a blow-up, not a flow (landing on an
+        // output time may shorten a step arbitrarily, so that one is exempt)
+        if dt < 1e-6 * self.scene.numerics.time_step.reference_s() && limiter != Limiter::Output {
+            return Err(SimError::StepCollapsed {
+                step: self.steps + 1,
+                time_s: self.time,
+                dt_s: dt,
+                limiter: limiter.name(),
+            });
+        }
+        if limiter == Limiter::Fixed {
+            let state = self.flow_state();
+            let courant = timestep::courant(dt, &state);
+            if courant > timestep::MAX_COURANT {
+                return Err(SimError::StepTooLarge {
+                    step: self.steps + 1,
+                    time_s: self.time,
+                    dt_s: dt,
+                    courant,
+                    max: timestep::MAX_COURANT,
+                    limit_s: timestep::MAX_COURANT * state.h / state.v_max,
+                });
+            }
+        }
+        Ok((dt, limiter))
+    }
+
+    fn try_step(&mut self, next_event: f64) -> Result<StepReport, SimError> {
+        let (dt, limiter) = self.checked_dt(next_event)?;
+        let mut st = StepState {
+            dt,
+            ..StepState::default()
+        };
+        let stages = std::mem::take(&mut self.stages);
+        let result = self.run_stages(&stages, &mut st);
+        self.stages = stages;
+        result?;
+        self.nb_star = std::mem::take(&mut st.nb);
+        self.last_a_max = st.a_max;
+        if let Some(nu) = st.nu_max {
+            self.last_nu_max = nu;
+        }
+        self.time += dt;
+        self.steps += 1;
+        Ok(StepReport {
+            dt,
+            limiter,
+            projection: st.projection,
+            viscous: st.viscous,
+            wall_corrections: st.corrections,
+        })
+    }
+
+    /// Runs every stage in order: times it by its name, checks what it produced and commits a
+    /// new fluid state when it made one.
+    fn run_stages(&mut self, stages: &[Stage], st: &mut StepState) -> Result<(), SimError> {
+        for &stage in stages {
+            let t = Instant::now();
+            stage.run(self, st);
+            stage.check(self, st)?;
+            if stage.commits() {
+                let nf = self.particles.n_fluid;
+                self.particles.pos[..nf].copy_from_slice(&st.r);
+                self.particles.vel[..nf].copy_from_slice(&st.v);
+            }
+            self.times.add(stage.name(), t.elapsed().as_secs_f64());
+        }
+        Ok(())
+    }
+
+    /// Rejects a state with a non-finite value or a particle outside the walls' extent.
+    fn check_state(&self, r: &[Vec2], v: &[Vec2], stage: &'static str) -> Result<(), SimError> {
+        let step = self.steps + 1;
+        first_non_finite(v, step, self.time, "velocity", stage)?;
+        first_non_finite(r, step, self.time, "position", stage)?;
+        if !self.walls.shapes.is_empty() {
+            let pad = 2.0 * self.kernel.support();
+            let outside = |q: &Vec2| {
+                let outside_x =
+                    self.periodic.is_none() && (q.x < self.domain_lo.x - pad || q.x > self.domain_hi.x + pad);
+                outside_x || q.y < self.domain_lo.y - pad
+            };
+            if let Some(i) = r.iter().position(outside) {
+                let count = r.iter().filter(|q| outside(q)).count();
+                return Err(SimError::Escaped {
+                    step,
+                    time_s: self.time,
+                    particle: i,
+                    x: r[i].x,
+                    y: r[i].y,
+                    count,
+                });
+            }
+        }
+        Ok(())
+    }
+}
