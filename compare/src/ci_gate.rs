@@ -7,6 +7,7 @@
 
 use crate::gate::{difference, PROFILE_TIMES};
 use crate::profile::{isoline_front, read_surface};
+use crate::quantity::{self, FrontAt, FrontQuantity, PairQuantity};
 use crate::CompareError;
 use isph::run::run_with;
 use isph::Scene;
@@ -15,24 +16,35 @@ use std::path::Path;
 /// Spacing of the gate runs relative to the scene's.
 pub const COARSE_DX_FACTOR: f64 = 1.5;
 
-/// What a limit bounds.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Quantity {
-    /// RMS of eta_ISPH - eta_VOF at the gate's profile times [m].
-    SurfaceRms,
-    /// |x_ISPH - x_VOF| / (x_VOF - x_VOF(0)) at 0.2, 0.4 and 0.6 s, x the tip of the 0.5
-    /// isoline (one definition for both solvers), relative to the distance the VOF front has
-    /// travelled [-].
-    FrontError,
-}
-
-/// One threshold of the gate.
+/// One threshold of the gate: a quantity of `crate::quantity` at given times, at most `limit`.
 #[derive(Debug, Clone, Copy)]
 pub struct Limit {
     pub scene: &'static str,
-    pub quantity: Quantity,
+    pub quantity: Gated,
+    /// The output times it is checked at [s].
+    pub times: &'static [f64],
     pub limit: f64,
     pub why: &'static str,
+}
+
+/// The quantity a limit bounds, by what it is evaluated from.
+#[derive(Debug, Clone, Copy)]
+pub enum Gated {
+    /// A surface pair quantity, from the ISPH and VOF surfaces at each time.
+    Surface(PairQuantity),
+    /// A front quantity of the tips of the 0.5 isolines (one definition for both solvers) at
+    /// each time, the VOF tip at t = 0 the start.
+    IsolineFront(FrontQuantity),
+}
+
+impl Gated {
+    /// Name of the quantity, as in the result tables.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Gated::Surface(q) => q.name,
+            Gated::IsolineFront(q) => q.name,
+        }
+    }
 }
 
 /// Every threshold of the CI gate. Measured at the coarse spacing on 2026-12-13 against the
@@ -40,7 +52,8 @@ pub struct Limit {
 pub const LIMITS: [Limit; 3] = [
     Limit {
         scene: "gate_submerged",
-        quantity: Quantity::SurfaceRms,
+        quantity: Gated::Surface(quantity::SURFACE_RMS),
+        times: &PROFILE_TIMES,
         limit: 0.0065,
         why: "measured 4.5 and 5.2 mm at 0.12 and 0.19 s; the VOF reference itself moves by up to \
               2.1 mm between 5 and 2.5 mm cells; 6.5 mm is a quarter above the worst measured \
@@ -48,14 +61,16 @@ pub const LIMITS: [Limit; 3] = [
     },
     Limit {
         scene: "gate_regular",
-        quantity: Quantity::SurfaceRms,
+        quantity: Gated::Surface(quantity::SURFACE_RMS),
+        times: &PROFILE_TIMES,
         limit: 0.0045,
         why: "measured 3.0 and 3.0 mm; VOF 5 vs 2.5 mm moves by up to 2.3 mm; 4.5 mm is half as \
               much again, and the mud without its yield stress (5.8, 8.2 mm) fails it",
     },
     Limit {
         scene: "dambreak_mud",
-        quantity: Quantity::FrontError,
+        quantity: Gated::IsolineFront(quantity::ISOLINE_FRONT_ERROR_OF_TRAVEL),
+        times: &[0.2, 0.4, 0.6],
         limit: 0.06,
         why: "measured 2.4, 1.5 and 1.4 % of the distance travelled at 0.2, 0.4 and 0.6 s (ISPH \
               ahead; 5.2, 5.2 and 2.0 % at the paper's spacing); 6 % fails a front that is off by \
@@ -67,7 +82,8 @@ pub const LIMITS: [Limit; 3] = [
 #[derive(Debug, Clone)]
 pub struct GateRow {
     pub scene: String,
-    pub quantity: Quantity,
+    /// Name of the quantity (`crate::quantity`).
+    pub quantity: &'static str,
     pub t_s: f64,
     pub value: f64,
     pub limit: f64,
@@ -99,7 +115,7 @@ pub fn check(scene: Scene, data: &Path, out: &Path) -> Result<Vec<GateRow>, Comp
     let reference = data.join("reference").join(&name);
     let row = |t: f64, value: f64| GateRow {
         scene: name.clone(),
-        quantity: limit.quantity,
+        quantity: limit.quantity.name(),
         t_s: t,
         value,
         limit: limit.limit,
@@ -113,24 +129,24 @@ pub fn check(scene: Scene, data: &Path, out: &Path) -> Result<Vec<GateRow>, Comp
     }
     let mut rows = Vec::new();
     match limit.quantity {
-        Quantity::SurfaceRms => {
-            for t in PROFILE_TIMES {
+        Gated::Surface(q) => {
+            for &t in limit.times {
                 let (a, b) = (read_surface(out, t)?, read_surface(&reference, t)?);
-                rows.push(row(t, difference(&name, t, &a, &b, (x0, x1), depth).rms_m));
+                rows.push(row(t, (q.eval)(&difference(&name, t, &a, &b, (x0, x1), depth))));
             }
         }
-        Quantity::FrontError => {
-            // one definition for both solvers: the tip of the 0.5 isoline at the output times,
-            // against the distance the VOF front has travelled since t = 0
-            let tip =
-                |dir: &Path, t: f64| -> Result<Option<f64>, CompareError> { Ok(isoline_front(&read_surface(dir, t)?)) };
-            let start = tip(&reference, 0.0)?.unwrap_or(f64::NAN);
-            for t in [0.2, 0.4, 0.6] {
-                let e = match (tip(out, t)?, tip(&reference, t)?) {
-                    (Some(a), Some(b)) => (a - b).abs() / (b - start),
-                    _ => f64::NAN,
+        Gated::IsolineFront(q) => {
+            let tip = |dir: &Path, t: f64| -> Result<f64, CompareError> {
+                Ok(isoline_front(&read_surface(dir, t)?).unwrap_or(f64::NAN))
+            };
+            let start = tip(&reference, 0.0)?;
+            for &t in limit.times {
+                let front = FrontAt {
+                    x_m: tip(out, t)?,
+                    reference_m: tip(&reference, t)?,
+                    reference_start_m: start,
                 };
-                rows.push(row(t, e));
+                rows.push(row(t, (q.eval)(&front)));
             }
         }
     }

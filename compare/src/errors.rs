@@ -3,6 +3,8 @@
 //! unit`; t is in seconds, or the dimensionless T = t sqrt(2 g / L) for the water dam breaks, as
 //! the quantity name says).
 
+use crate::quantity::Quantity;
+use crate::table::err;
 use crate::CompareError;
 use polars::prelude::*;
 use std::path::Path;
@@ -17,6 +19,20 @@ pub struct ErrorRow {
     pub unit: &'static str,
 }
 
+impl ErrorRow {
+    /// The row of quantity `q` evaluated from `input`.
+    pub fn of<T>(scene: &str, reference: &str, t: f64, q: &Quantity<fn(&T) -> f64>, input: &T) -> ErrorRow {
+        ErrorRow {
+            scene: scene.to_string(),
+            reference: reference.to_string(),
+            quantity: q.name.to_string(),
+            t,
+            value: (q.eval)(input),
+            unit: q.unit,
+        }
+    }
+}
+
 /// The rows as a DataFrame.
 pub fn frame(rows: &[ErrorRow]) -> Result<DataFrame, CompareError> {
     let text = |f: fn(&ErrorRow) -> &str| rows.iter().map(f).collect::<Vec<_>>();
@@ -28,19 +44,12 @@ pub fn frame(rows: &[ErrorRow]) -> Result<DataFrame, CompareError> {
         "value" => rows.iter().map(|r| r.value).collect::<Vec<_>>(),
         "unit" => text(|r| r.unit),
     )
-    .map_err(|e| CompareError::Table(e.to_string()))
+    .map_err(err)
 }
 
 /// Writes the rows to `path` as CSV, whole or not at all.
 pub fn write_csv(path: &Path, rows: &[ErrorRow]) -> Result<(), CompareError> {
-    let mut df = frame(rows)?;
-    let mut bytes = Vec::new();
-    CsvWriter::new(&mut bytes)
-        .include_header(true)
-        .finish(&mut df)
-        .map_err(|e| CompareError::Table(e.to_string()))?;
-    isph::output::write_atomic(path, &bytes)?;
-    Ok(())
+    crate::table::write_csv(&mut frame(rows)?, path)
 }
 
 #[cfg(test)]
@@ -79,6 +88,9 @@ mod tests {
             Some("gate_regular,VOF interFoam (committed),surface_rms,0.12,0.0042,m")
         );
         assert_eq!(lines.count(), 1);
+        let back = crate::table::read_csv(&path).unwrap();
+        assert_eq!(back.shape(), (2, 6));
+        assert_eq!(crate::table::f64_column(&back, "value").unwrap(), [0.0042, 0.19]);
         std::fs::remove_file(&path).ok();
     }
 }

@@ -2,10 +2,21 @@
 //! `front.csv`, `surface/`, `fields/`), digitised experiments with provenance headers, compares
 //! them and draws the figures.
 //!
-//! Module map: `ci_gate` (the CI thresholds and their check), `converge` (convergence studies, order, GCI), `data` (CSV with `#` provenance lines), `errors` (the report's error table), `fields` (particles from VTU), `front` (front histories and their
-//! errors), `cases` (the validation cases: scene, scales, references), `plot` (figures),
-//! `profile` (free-surface elevation and RMS differences), `vof` (live or committed VOF
-//! reference), `gate` (paper case 4b), `reproduce` (the README's main job), `stability` (the stability suite).
+//! Module map (one concept per module):
+//! - `quantity`: every compared quantity, defined once (name as in the tables, unit, definition,
+//!   evaluation); used by `reproduce`, `mud`, `converge`, `ci_gate` and `stability`;
+//! - `gci`: observed order, Richardson extrapolation and GCI (Celik et al. 2008), pure maths;
+//! - `table`: result tables as polars DataFrames, written to and read back from CSV;
+//! - `errors`: the report's error table (`errors.csv`);
+//! - `reproduce` (the README's main job; `reproduce::report` renders `report.md`), `converge`
+//!   (convergence studies; `converge::report` renders `converge.md` and the figures),
+//!   `stability` (the stability suite), `multiphase` (lock exchange, landslide), `ci_gate` (the
+//!   CI thresholds and their check);
+//! - the cases: `cases` (the validation cases: scene, scales, references), `mud` (paper case
+//!   4a), `gate` (paper case 4b, surface differences);
+//! - readers and helpers: `data` (CSV with `#` provenance lines), `fields` (particles from VTU),
+//!   `front` (front histories and their errors), `profile` (free-surface elevation, RMS
+//!   differences, isoline distances), `vof` (live or committed VOF reference), `plot` (figures).
 
 pub mod cases;
 pub mod ci_gate;
@@ -15,12 +26,15 @@ pub mod errors;
 pub mod fields;
 pub mod front;
 pub mod gate;
+pub mod gci;
 pub mod mud;
 pub mod multiphase;
 pub mod plot;
 pub mod profile;
+pub mod quantity;
 pub mod reproduce;
 pub mod stability;
+pub mod table;
 pub mod vof;
 
 /// Errors of the comparison harness.
@@ -53,15 +67,4 @@ pub fn line_fit(points: &[(f64, f64)]) -> (f64, f64) {
     });
     let a = num / den;
     (a, my - a * mx)
-}
-
-/// Writes serialisable rows as a CSV table with a header, atomically (a temporary file, then a
-/// rename).
-pub fn write_table<T: serde::Serialize>(rows: &[T], path: &std::path::Path) -> Result<(), CompareError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r).map_err(|e| CompareError::Table(e.to_string()))?;
-    }
-    let bytes = w.into_inner().map_err(|e| CompareError::Table(e.to_string()))?;
-    Ok(isph::output::write_atomic(path, &bytes)?)
 }

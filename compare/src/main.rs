@@ -170,49 +170,17 @@ fn main() -> ExitCode {
             vof,
             fine_max_dt,
             quiet,
-        } => {
-            let run = || -> Result<compare::converge::Study, String> {
-                let scene = isph::Scene::from_file(&scene).map_err(|e| e.to_string())?;
-                for (name, list) in [("--dx", &dx), ("--cell", &cell)] {
-                    if let Some(v) = list.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-                        return Err(format!("{name}: {v} is not a length > 0 [m]"));
-                    }
-                }
-                let scene = isph::run::apply_overrides(
-                    scene,
-                    &isph::run::RunOptions {
-                        dx_m: None,
-                        t_end_s: t_end,
-                        quiet: true,
-                    },
-                )
-                .map_err(|e| e.to_string())?;
-                let out = out.unwrap_or_else(|| PathBuf::from("runs/converge").join(&scene.name));
-                let opts = compare::converge::Options {
-                    scene,
-                    dx_m: dx,
-                    cells_m: cell,
-                    out,
-                    data: compare::cases::data_dir(data.as_deref()),
-                    vof: vof.vof,
-                    np: vof.np.max(1),
-                    fine_vof_max_dt_s: fine_max_dt,
-                    quiet,
-                };
-                compare::converge::run(&opts).map_err(|e| e.to_string())
-            };
-            match run() {
-                Ok(s) => {
-                    print!("{}", std::fs::read_to_string(&s.report).unwrap_or_default());
-                    println!("report: {}", s.report.display());
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
-        }
+        } => converge(ConvergeArgs {
+            scene,
+            dx,
+            cell,
+            t_end,
+            out,
+            data,
+            vof,
+            fine_max_dt,
+            quiet,
+        }),
         Command::Multiphase { out, data, quiet, vof } => {
             let opts = compare::multiphase::Options {
                 out,
@@ -264,6 +232,75 @@ fn main() -> ExitCode {
                     ExitCode::FAILURE
                 }
             }
+        }
+    }
+}
+
+/// The arguments of `compare converge`.
+struct ConvergeArgs {
+    scene: PathBuf,
+    dx: Vec<f64>,
+    cell: Vec<f64>,
+    t_end: Option<f64>,
+    out: Option<PathBuf>,
+    data: Option<PathBuf>,
+    vof: VofArgs,
+    fine_max_dt: f64,
+    quiet: bool,
+}
+
+/// `compare converge`: checks the sizes, runs the study and prints its report.
+fn converge(args: ConvergeArgs) -> ExitCode {
+    let ConvergeArgs {
+        scene,
+        dx,
+        cell,
+        t_end,
+        out,
+        data,
+        vof,
+        fine_max_dt,
+        quiet,
+    } = args;
+    let run = || -> Result<compare::converge::Study, String> {
+        let scene = isph::Scene::from_file(&scene).map_err(|e| e.to_string())?;
+        for (name, list) in [("--dx", &dx), ("--cell", &cell)] {
+            if let Some(v) = list.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+                return Err(format!("{name}: {v} is not a length > 0 [m]"));
+            }
+        }
+        let scene = isph::run::apply_overrides(
+            scene,
+            &isph::run::RunOptions {
+                dx_m: None,
+                t_end_s: t_end,
+                quiet: true,
+            },
+        )
+        .map_err(|e| e.to_string())?;
+        let out = out.unwrap_or_else(|| PathBuf::from("runs/converge").join(&scene.name));
+        let opts = compare::converge::Options {
+            scene,
+            dx_m: dx,
+            cells_m: cell,
+            out,
+            data: compare::cases::data_dir(data.as_deref()),
+            vof: vof.vof,
+            np: vof.np.max(1),
+            fine_vof_max_dt_s: fine_max_dt,
+            quiet,
+        };
+        compare::converge::run(&opts).map_err(|e| e.to_string())
+    };
+    match run() {
+        Ok(s) => {
+            print!("{}", std::fs::read_to_string(&s.report).unwrap_or_default());
+            println!("report: {}", s.report.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
         }
     }
 }

@@ -8,8 +8,11 @@
 //! first) and every such file is drawn and compared.
 
 use crate::data::Dataset;
+use crate::errors::ErrorRow;
 use crate::front::{interpolate, read_front};
 use crate::plot::{xy_chart, Series, Style, PALETTE};
+use crate::quantity::{self, FrontAt};
+use crate::vof::VofResult;
 use crate::CompareError;
 use isph::run::Summary;
 use std::fmt::Write;
@@ -66,40 +69,25 @@ pub struct MudReport {
     pub markdown: String,
     /// Front against the Ritter bound (margin, while valid) and against VOF (error of the
     /// distance travelled).
-    pub errors: Vec<crate::errors::ErrorRow>,
+    pub errors: Vec<ErrorRow>,
     /// ISPH against VOF free surfaces at 0.2, 0.4 and 0.6 s.
     pub surface_differences: Vec<crate::gate::ProfileDifference>,
 }
 
+/// The section of case 4a in the report: figures, markdown, error rows and the surface
+/// differences against `vof` (with `scene`, for the overlay).
 pub fn report(
     data: &Path,
     run_dir: &Path,
     figs: &Path,
     s: &Summary,
-    vof: Option<&crate::vof::VofResult>,
+    vof: Option<&VofResult>,
     scene: Option<&isph::Scene>,
 ) -> Result<MudReport, CompareError> {
     let mut surface_differences = Vec::new();
-    let mut isoline_fronts: Vec<(f64, f64, &str)> = Vec::new();
+    let mut isoline_rows = Vec::new();
     let front = read_front(run_dir)?;
     let vof_front = vof.map(|v| read_front(&v.dir)).transpose()?;
-    let t_valid = L0 / (9.81 * H0).sqrt();
-    let mut series = vec![
-        Series {
-            label: "ISPH".into(),
-            points: front.clone(),
-            style: Style::Line,
-            color: PALETTE[0],
-        },
-        Series {
-            label: "Ritter (inviscid) bound, t < 0.48 s".into(),
-            points: (0..=48)
-                .map(|k| (k as f64 * 0.01, ritter_front(k as f64 * 0.01)))
-                .collect(),
-            style: Style::Line,
-            color: PALETTE[1],
-        },
-    ];
     let mut md = String::new();
     writeln!(md, "## Mud dam break, paper case 4a (`dambreak_mud.toml`)\n").unwrap();
     writeln!(
@@ -108,13 +96,7 @@ pub fn report(
         s.fluid_particles, s.dx_m, s.steps, s.max_dt_s, s.viscous_step, s.wall_time_s
     )
     .unwrap();
-    if let (Some(v), Some(f)) = (vof, &vof_front) {
-        series.push(Series {
-            label: format!("VOF interFoam ({}, {} mm cells)", v.source, 1e3 * v.cell_m),
-            points: f.clone(),
-            style: Style::Markers,
-            color: PALETTE[3],
-        });
+    if let Some(v) = vof {
         writeln!(
             md,
             "VOF reference ({}): interFoam, {} cells of {:.4} m, {:.0} s.\n",
@@ -127,9 +109,9 @@ pub fn report(
         .into_iter()
         .filter(|&t| t <= s.t_reached_s + 1e-9)
         .collect();
-    let mut overlay_figures = Vec::new();
+    let mut figures = Vec::new();
     if let (Some(v), Some(scene)) = (vof, scene) {
-        let (figs_, diffs) = crate::gate::surface_overlay(
+        let (overlay, diffs) = crate::gate::surface_overlay(
             scene,
             run_dir,
             v,
@@ -137,26 +119,99 @@ pub fn report(
             figs,
             "Mud dam break: free surface, ISPH against VOF (paper Fig. 2)",
         )?;
-        overlay_figures = figs_;
-        writeln!(md, "![surface](figures/surface_dambreak_mud.png)\n").unwrap();
-        md.push_str(&crate::gate::difference_table(&diffs));
-        // the front by one definition for both solvers: the tip of the 0.5 isoline
-        writeln!(
-            md,
-            "Front by the tip of the 0.5 isoline, the same definition for both solvers:\n\n| t [s] | ISPH [m] | VOF [m] | difference [m] |\n|---:|---:|---:|---:|"
-        )
-        .unwrap();
-        for d in &diffs {
-            let (xa, xb) = (d.isph_front_m, d.reference_front_m);
-            if xa.is_finite() && xb.is_finite() {
-                writeln!(md, "| {:.1} | {xa:.3} | {xb:.3} | {:+.3} |", d.t_s, xa - xb).unwrap();
-                isoline_fronts.push((d.t_s, xa - xb, v.source));
-            }
-        }
+        figures = overlay;
+        md.push_str(&overlay_markdown(&diffs));
+        let reference = format!("VOF interFoam ({})", v.source);
+        isoline_rows = diffs
+            .iter()
+            .filter(|d| d.isph_front_m.is_finite() && d.reference_front_m.is_finite())
+            .map(|d| ErrorRow::of(SCENE, &reference, d.t_s, &quantity::ISOLINE_FRONT_ERROR, d))
+            .collect();
         surface_differences = diffs;
-        writeln!(md).unwrap();
     }
     let experiments = experiment_files(data)?;
+    figures.extend(front_figure(figs, &front, vof.zip(vof_front.as_ref()), &experiments)?);
+    let mut errors = Vec::new();
+    md.push_str(&front_table(&front, vof.zip(vof_front.as_ref()), s.dx_m, &mut errors));
+    md.push_str(&experiment_tables(&front, &experiments, &mut errors));
+    let (density, density_md) = density_error(run_dir, figs, s)?;
+    figures.extend(density);
+    md.push_str(&density_md);
+    // particles at the output times (paper Figs. 4-6): velocity vectors, pressure, T.P
+    let x_hi = front.last().map_or(1.0, |p| p.1) + 0.05;
+    let (panels, panel_md) = crate::gate::field_panels(SCENE, run_dir, &times, ((0.0, x_hi), (0.0, 0.13)), figs)?;
+    figures.extend(panels);
+    md.push_str(&panel_md);
+    errors.extend(isoline_rows);
+    Ok(MudReport {
+        figures,
+        markdown: md,
+        errors,
+        surface_differences,
+    })
+}
+
+/// The scene's name in the error table.
+const SCENE: &str = "dambreak_mud";
+
+/// Latest time at which the Ritter front bounds the front: the negative wave reaches the back
+/// wall at t = L0 / sqrt(g H0) [s].
+fn ritter_valid_until() -> f64 {
+    L0 / (9.81 * H0).sqrt()
+}
+
+/// The overlay's markdown: the figure, the difference table and the fronts by the isoline tips.
+fn overlay_markdown(diffs: &[crate::gate::ProfileDifference]) -> String {
+    let mut md = String::new();
+    writeln!(md, "![surface](figures/surface_dambreak_mud.png)\n").unwrap();
+    md.push_str(&crate::gate::difference_table(diffs));
+    // the front by one definition for both solvers: the tip of the 0.5 isoline
+    writeln!(
+        md,
+        "Front by the tip of the 0.5 isoline, the same definition for both solvers:\n\n| t [s] | ISPH [m] | VOF [m] | difference [m] |\n|---:|---:|---:|---:|"
+    )
+    .unwrap();
+    for d in diffs {
+        let (xa, xb) = (d.isph_front_m, d.reference_front_m);
+        if xa.is_finite() && xb.is_finite() {
+            writeln!(md, "| {:.1} | {xa:.3} | {xb:.3} | {:+.3} |", d.t_s, xa - xb).unwrap();
+        }
+    }
+    writeln!(md).unwrap();
+    md
+}
+
+/// The front figure (paper Fig. 3): ISPH, the Ritter bound, VOF and every experiment.
+fn front_figure(
+    figs: &Path,
+    front: &[(f64, f64)],
+    vof: Option<(&VofResult, &Vec<(f64, f64)>)>,
+    experiments: &[FrontFile],
+) -> Result<Vec<PathBuf>, CompareError> {
+    let mut series = vec![
+        Series {
+            label: "ISPH".into(),
+            points: front.to_vec(),
+            style: Style::Line,
+            color: PALETTE[0],
+        },
+        Series {
+            label: "Ritter (inviscid) bound, t < 0.48 s".into(),
+            points: (0..=48)
+                .map(|k| (k as f64 * 0.01, ritter_front(k as f64 * 0.01)))
+                .collect(),
+            style: Style::Line,
+            color: PALETTE[1],
+        },
+    ];
+    if let Some((v, f)) = vof {
+        series.push(Series {
+            label: format!("VOF interFoam ({}, {} mm cells)", v.source, 1e3 * v.cell_m),
+            points: f.clone(),
+            style: Style::Markers,
+            color: PALETTE[3],
+        });
+    }
     for (k, (name, pts)) in experiments.iter().enumerate() {
         series.push(Series {
             label: format!("experiment ({name})"),
@@ -165,69 +220,86 @@ pub fn report(
             color: PALETTE[(2 + k) % PALETTE.len()],
         });
     }
-    let mut figures = overlay_figures;
-    figures.extend(xy_chart(
+    xy_chart(
         &figs.join("front_dambreak_mud"),
         "Mud dam break: front position (paper Fig. 3)",
         "t [s]",
         "x_front [m]",
         &series,
-    )?);
+    )
+}
+
+/// The front table against the Ritter bound and VOF at 0.1-0.6 s, with its error rows.
+fn front_table(
+    front: &[(f64, f64)],
+    vof: Option<(&VofResult, &Vec<(f64, f64)>)>,
+    dx_m: f64,
+    errors: &mut Vec<ErrorRow>,
+) -> String {
+    let t_valid = ritter_valid_until();
+    let mut md = String::new();
     writeln!(md, "![front](figures/front_dambreak_mud.png)\n").unwrap();
     writeln!(
         md,
         "| t [s] | x_front ISPH [m] | x_front VOF [m] | Ritter bound [m] | below the bound |\n|---:|---:|---:|---:|---|"
     )
     .unwrap();
-    let mut errors = Vec::new();
-    let row = |reference: String, quantity: &str, t, value, unit| crate::errors::ErrorRow {
-        scene: "dambreak_mud".into(),
-        reference,
-        quantity: quantity.into(),
-        t,
-        value,
-        unit,
-    };
     for t in [0.1, 0.2, 0.3, 0.4, 0.5, 0.6] {
-        if let Some(x) = interpolate(&front, t) {
-            if t < t_valid {
-                errors.push(row(
-                    "Ritter bound".into(),
-                    "bound_minus_front",
-                    t,
-                    ritter_front(t) - x,
-                    "m",
-                ));
-            }
-            if let (Some(v), Some(f)) = (vof, &vof_front) {
-                if let (Some(xv), Some(&(_, x0))) = (interpolate(f, t), f.first()) {
-                    let reference = format!("VOF interFoam ({})", v.source);
-                    errors.push(row(reference.clone(), "front_error", t, x - xv, "m"));
-                    errors.push(row(reference, "front_error_of_travel", t, (x - xv) / (xv - x0), "1"));
-                }
-            }
-            let bound = if t < t_valid {
-                format!("{:.3}", ritter_front(t))
-            } else {
-                "(not valid)".into()
+        let Some(x) = interpolate(front, t) else { continue };
+        if t < t_valid {
+            let bound = FrontAt {
+                x_m: x,
+                reference_m: ritter_front(t),
+                reference_start_m: f64::NAN,
             };
-            let ok = if t < t_valid {
-                if x <= ritter_front(t) + 0.5 * s.dx_m {
-                    "yes"
-                } else {
-                    "NO"
-                }
-            } else {
-                ""
-            };
-            let xv = vof_front
-                .as_ref()
-                .and_then(|f| interpolate(f, t))
-                .map_or("-".to_string(), |x| format!("{x:.3}"));
-            writeln!(md, "| {t:.1} | {x:.3} | {xv} | {bound} | {ok} |").unwrap();
+            errors.push(ErrorRow::of(
+                SCENE,
+                "Ritter bound",
+                t,
+                &quantity::BOUND_MINUS_FRONT,
+                &bound,
+            ));
         }
+        if let Some((v, f)) = vof {
+            if let (Some(xv), Some(&(_, x0))) = (interpolate(f, t), f.first()) {
+                let reference = format!("VOF interFoam ({})", v.source);
+                let at = FrontAt {
+                    x_m: x,
+                    reference_m: xv,
+                    reference_start_m: x0,
+                };
+                for q in [quantity::FRONT_ERROR, quantity::FRONT_ERROR_OF_TRAVEL] {
+                    errors.push(ErrorRow::of(SCENE, &reference, t, &q, &at));
+                }
+            }
+        }
+        let bound = if t < t_valid {
+            format!("{:.3}", ritter_front(t))
+        } else {
+            "(not valid)".into()
+        };
+        let ok = if t < t_valid {
+            if x <= ritter_front(t) + 0.5 * dx_m {
+                "yes"
+            } else {
+                "NO"
+            }
+        } else {
+            ""
+        };
+        let xv = vof
+            .and_then(|(_, f)| interpolate(f, t))
+            .map_or("-".to_string(), |x| format!("{x:.3}"));
+        writeln!(md, "| {t:.1} | {x:.3} | {xv} | {bound} | {ok} |").unwrap();
     }
-    for (name, pts) in &experiments {
+    md
+}
+
+/// A table per experiment file, with its error rows; the note on the missing experiment when
+/// there is none.
+fn experiment_tables(front: &[(f64, f64)], experiments: &[FrontFile], errors: &mut Vec<ErrorRow>) -> String {
+    let mut md = String::new();
+    for (name, pts) in experiments {
         writeln!(md, "\nAgainst the experiment in `data/experiments/{name}`:\n").unwrap();
         writeln!(
             md,
@@ -235,19 +307,34 @@ pub fn report(
         )
         .unwrap();
         for &(t, x) in pts {
-            if let Some(xs) = interpolate(&front, t) {
+            if let Some(xs) = interpolate(front, t) {
                 writeln!(md, "| {t:.3} | {x:.3} | {xs:.3} | {:+.1} % |", 100.0 * (xs - x) / x).unwrap();
-                errors.push(row(format!("experiment ({name})"), "front_error", t, xs - x, "m"));
+                let at = FrontAt {
+                    x_m: xs,
+                    reference_m: x,
+                    reference_start_m: f64::NAN,
+                };
+                errors.push(ErrorRow::of(
+                    SCENE,
+                    &format!("experiment ({name})"),
+                    t,
+                    &quantity::FRONT_ERROR,
+                    &at,
+                ));
             }
         }
     }
     if experiments.is_empty() {
         writeln!(md, "\nThe experiment of the paper's Fig. 3 (Komatina & Jovanovic 1997) is not available in digitised form; put it in `data/experiments/{EXPERIMENT_FILE}` (columns `t_s`, `x_front_m`, `#` provenance lines first; any `{EXPERIMENT_PREFIX}*.csv` is picked up) and this report compares with it.").unwrap();
     }
+    md
+}
 
+/// The density-error figure (paper Fig. 7) and its paragraph.
+fn density_error(run_dir: &Path, figs: &Path, s: &Summary) -> Result<(Vec<PathBuf>, String), CompareError> {
     let derr = Dataset::read(&run_dir.join("density_error.csv"))?;
     let ed: Vec<(f64, f64)> = derr.rows.iter().map(|r| (r[0], 100.0 * r[1])).collect();
-    figures.extend(xy_chart(
+    let figures = xy_chart(
         &figs.join("density_error_dambreak_mud"),
         "Mud dam break: density error of Eq. (28) (paper Fig. 7)",
         "t [s]",
@@ -255,7 +342,7 @@ pub fn report(
         &[
             Series {
                 label: "ISPH, interior particles".into(),
-                points: ed.clone(),
+                points: ed,
                 style: Style::Line,
                 color: PALETTE[0],
             },
@@ -269,40 +356,16 @@ pub fn report(
                 color: PALETTE[1],
             },
         ],
-    )?);
-    writeln!(
-        md,
-        "\n![density error](figures/density_error_dambreak_mud.png)\n\nEd at the end: {:.3} % (paper 0.065 %); largest {:.3} %. Mass drift {:.1e}. Largest viscosity {:.0} Pa s: an explicit viscous step would need dt <= {:.2e} s.\n",
+    )?;
+    let md = format!(
+        "\n![density error](figures/density_error_dambreak_mud.png)\n\nEd at the end: {:.3} % (paper 0.065 %); largest {:.3} %. Mass drift {:.1e}. Largest viscosity {:.0} Pa s: an explicit viscous step would need dt <= {:.2e} s.\n\n",
         100.0 * s.final_density_error,
         100.0 * s.max_density_error,
         s.mass_drift,
         s.max_viscosity_pa_s,
         s.explicit_viscous_dt_limit_s.unwrap_or(f64::NAN)
-    )
-    .unwrap();
-
-    // particles at the output times (paper Figs. 4-6): velocity vectors, pressure, T.P
-    let x_hi = front.last().map_or(1.0, |p| p.1) + 0.05;
-    let (panels, panel_md) =
-        crate::gate::field_panels("dambreak_mud", run_dir, &times, ((0.0, x_hi), (0.0, 0.13)), figs)?;
-    figures.extend(panels);
-    md.push_str(&panel_md);
-    for (t, d, source) in isoline_fronts {
-        errors.push(crate::errors::ErrorRow {
-            scene: "dambreak_mud".into(),
-            reference: format!("VOF interFoam ({source})"),
-            quantity: "isoline_front_error".into(),
-            t,
-            value: d,
-            unit: "m",
-        });
-    }
-    Ok(MudReport {
-        figures,
-        markdown: md,
-        errors,
-        surface_differences,
-    })
+    );
+    Ok((figures, md))
 }
 
 #[cfg(test)]

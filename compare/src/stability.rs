@@ -8,6 +8,7 @@
 //! physical expectation. `docs/stability.md` has the table and what each case teaches.
 
 use crate::front::read_front;
+use crate::quantity;
 use crate::CompareError;
 use isph::run::{apply_overrides, run_with, RunError, RunOptions};
 use isph::simulation::SimError;
@@ -28,7 +29,7 @@ pub struct Options {
 }
 
 /// One line of the table.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone)]
 pub struct Row {
     pub case: String,
     pub criterion: String,
@@ -139,10 +140,11 @@ fn common(
         format!("{:.3} of {:.3e} J/m", ratio, e_release),
         ratio <= 1.0,
     );
+    let ed = (quantity::MAX_DENSITY_ERROR.eval)(&s);
     rows.add(
         format!("max density error (Eq. 28) < {:.0} %", 100.0 * MAX_DENSITY_ERROR),
-        format!("{:.2} %", 100.0 * s.max_density_error),
-        s.max_density_error < MAX_DENSITY_ERROR,
+        format!("{:.2} %", 100.0 * ed),
+        ed < MAX_DENSITY_ERROR,
     );
     Ok(Some((s, sim)))
 }
@@ -200,36 +202,51 @@ fn run_case(
 pub fn run(opts: &Options) -> Result<Report, CompareError> {
     let mut rows = Vec::new();
     let mut cases = Vec::new();
-    // 1. rigid limit: the column must stand
-    run_case(
-        opts,
-        "rigid_column",
-        None,
-        &mut rows,
-        &mut cases,
-        &mut |r, s, sim, out| {
-            let (x0, x1) = last_front(out)?;
-            let dx = s.dx_m;
-            r.add(
-                "column stands: front moves < 0.1 dx",
-                format!("{:.3} dx", (x1 - x0) / dx),
-                (x1 - x0).abs() < 0.1 * dx,
-            );
-            // a Newtonian column of the plateau viscosity tau_B m creeps at about rho g H^2 / (tau_B m)
-            let v = isph::diagnostics::max_speed(&sim.particles);
-            let creep = 1200.0 * 9.81 * 0.1 * 0.1 / (1500.0 * 100.0);
-            r.add(
-                "speed at t_end < creep rate rho g H^2 / (tau_B m)",
-                format!("{:.2e} m/s (creep {:.1e})", v, creep),
-                v < creep,
-            );
-            Ok(())
-        },
-    )?;
+    rigid_column(opts, &mut rows, &mut cases)?;
+    power_laws(opts, &mut rows, &mut cases)?;
+    mud_stiff_regularisation(opts, &mut rows, &mut cases)?;
+    water_les_impact(opts, &mut rows, &mut cases)?;
+    adaptive_step(opts, &mut rows, &mut cases)?;
+    hydrostatic_20s(opts, &mut rows, &mut cases)?;
+    gate_no_tailwater(opts, &mut rows, &mut cases)?;
+    let table = opts.out.join("stability.md");
+    isph::output::write_atomic(&table, markdown(&rows, &cases).as_bytes())?;
+    crate::table::write_csv(&mut frame(&rows)?, &opts.out.join("stability.csv"))?;
+    Ok(Report { rows, cases, table })
+}
 
+/// The cases run so far: (case, wall seconds, command that reruns it).
+type Cases = Vec<(String, f64, String)>;
+
+/// The rigid limit: the column must stand.
+fn rigid_column(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cases) -> Result<(), CompareError> {
+    // 1. rigid limit: the column must stand
+    run_case(opts, "rigid_column", None, rows, cases, &mut |r, s, sim, out| {
+        let (x0, x1) = last_front(out)?;
+        let dx = s.dx_m;
+        r.add(
+            "column stands: front moves < 0.1 dx",
+            format!("{:.3} dx", (x1 - x0) / dx),
+            (x1 - x0).abs() < 0.1 * dx,
+        );
+        // a Newtonian column of the plateau viscosity tau_B m creeps at about rho g H^2 / (tau_B m)
+        let v = isph::diagnostics::max_speed(&sim.particles);
+        let creep = 1200.0 * 9.81 * 0.1 * 0.1 / (1500.0 * 100.0);
+        r.add(
+            "speed at t_end < creep rate rho g H^2 / (tau_B m)",
+            format!("{:.2e} m/s (creep {:.1e})", v, creep),
+            v < creep,
+        );
+        Ok(())
+    })?;
+    Ok(())
+}
+
+/// Power law, n = 0.2 and n = 1.5: the front advances, slower than Ritter's.
+fn power_laws(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cases) -> Result<(), CompareError> {
     // 2. power law, n = 0.2 and n = 1.5: the front advances, slower than Ritter's
     for name in ["power_law_n02", "shear_thickening_n15"] {
-        run_case(opts, name, None, &mut rows, &mut cases, &mut |r, s, _sim, out| {
+        run_case(opts, name, None, rows, cases, &mut |r, s, _sim, out| {
             let (x0, x1) = last_front(out)?;
             let ritter = x0 + 2.0 * (9.81f64 * 0.1).sqrt() * s.t_reached_s;
             r.add(
@@ -248,15 +265,19 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
             Ok(())
         })?;
     }
+    Ok(())
+}
 
+/// The paper's mud with apparent viscosity up to 1e6 Pa s, implicit at dt = 1 ms.
+fn mud_stiff_regularisation(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cases) -> Result<(), CompareError> {
     // 3. the paper's mud with apparent viscosity up to 1e6 Pa s, implicit at dt = 1 ms
     let vof_front = read_front(&opts.data.join("reference").join("dambreak_mud"))?;
     run_case(
         opts,
         "mud_stiff_regularisation",
         None,
-        &mut rows,
-        &mut cases,
+        rows,
+        cases,
         &mut |r, s, _sim, out| {
             r.add(
                 "apparent viscosity reaches 1e6 Pa s",
@@ -285,73 +306,67 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
             Ok(())
         },
     )?;
+    Ok(())
+}
 
+/// Water with LES through the impact and the plunging jet.
+fn water_les_impact(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cases) -> Result<(), CompareError> {
     // 4. water with LES through the impact and the plunging jet
     let t_les = opts.quick.then_some(0.8);
-    run_case(
-        opts,
-        "water_les_impact",
-        t_les,
-        &mut rows,
-        &mut cases,
-        &mut |r, s, _sim, out| {
-            let f = read_front(out)?;
-            let hit = f.iter().find(|&&(_, x)| x >= 0.3 - 0.02).map(|&(t, _)| t);
-            r.add(
-                "front reaches the far wall (x = 0.3 m)",
-                hit.map_or("never".into(), |t| format!("at t = {t:.3} s")),
-                hit.is_some(),
-            );
-            let ke = kinetic_energy(out)?;
-            let ke_max = ke.iter().copied().fold(0.0, f64::max);
-            let ke_end = ke.last().copied().unwrap_or(f64::NAN);
-            r.add(
-                "impacts and breaking dissipate: KE at t_end < 1/2 max KE",
-                format!("{:.3} of max at t = {:.2} s", ke_end / ke_max, s.t_reached_s),
-                ke_end < 0.5 * ke_max,
-            );
-            Ok(())
-        },
-    )?;
+    run_case(opts, "water_les_impact", t_les, rows, cases, &mut |r, s, _sim, out| {
+        let f = read_front(out)?;
+        let hit = f.iter().find(|&&(_, x)| x >= 0.3 - 0.02).map(|&(t, _)| t);
+        r.add(
+            "front reaches the far wall (x = 0.3 m)",
+            hit.map_or("never".into(), |t| format!("at t = {t:.3} s")),
+            hit.is_some(),
+        );
+        let ke = kinetic_energy(out)?;
+        let ke_max = ke.iter().copied().fold(0.0, f64::max);
+        let ke_end = ke.last().copied().unwrap_or(f64::NAN);
+        r.add(
+            "impacts and breaking dissipate: KE at t_end < 1/2 max KE",
+            format!("{:.3} of max at t = {:.2} s", ke_end / ke_max, s.t_reached_s),
+            ke_end < 0.5 * ke_max,
+        );
+        Ok(())
+    })?;
+    Ok(())
+}
 
+/// The largest adaptive step, then a fixed step twice it.
+fn adaptive_step(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cases) -> Result<(), CompareError> {
     // 5. the largest adaptive step, then a fixed step twice it
     let mut largest = None;
-    run_case(
-        opts,
-        "adaptive_largest",
-        None,
-        &mut rows,
-        &mut cases,
-        &mut |r, s, _sim, out| {
-            largest = Some(s.max_dt_s);
-            let (x0, x1) = last_front(out)?;
-            // the same scene with the default controller (cfl 0.2, force 0.25, dt_max 2 ms)
-            let mut scene = load(opts, "adaptive_largest.toml", None)?;
-            scene.name = "adaptive_default".into();
-            scene.numerics.time_step = isph::scene::TimeStep::Adaptive {
-                cfl: 0.2,
-                viscous_number: 0.125,
-                force_number: 0.25,
-                dt_max_s: 0.002,
-            };
-            let dout = opts.out.join("runs").join("adaptive_default");
-            run_with(scene, &dout, true)?;
-            let (_, xd) = last_front(&dout)?;
-            // a step 2.5x longer moves the front by 0.1 % here; 3 % of the travel is far above that
-            let err = (x1 - xd) / (xd - x0);
-            r.add(
-                "front as with the default controller (within 3 % of travel)",
-                format!(
-                    "{x1:.4} m vs {xd:.4} m ({:+.2} %), largest dt {:.2e} s, mean {:.2e} s",
-                    100.0 * err,
-                    s.max_dt_s,
-                    s.mean_dt_s
-                ),
-                err.abs() < 0.03,
-            );
-            Ok(())
-        },
-    )?;
+    run_case(opts, "adaptive_largest", None, rows, cases, &mut |r, s, _sim, out| {
+        largest = Some(s.max_dt_s);
+        let (x0, x1) = last_front(out)?;
+        // the same scene with the default controller (cfl 0.2, force 0.25, dt_max 2 ms)
+        let mut scene = load(opts, "adaptive_largest.toml", None)?;
+        scene.name = "adaptive_default".into();
+        scene.numerics.time_step = isph::scene::TimeStep::Adaptive {
+            cfl: 0.2,
+            viscous_number: 0.125,
+            force_number: 0.25,
+            dt_max_s: 0.002,
+        };
+        let dout = opts.out.join("runs").join("adaptive_default");
+        run_with(scene, &dout, true)?;
+        let (_, xd) = last_front(&dout)?;
+        // a step 2.5x longer moves the front by 0.1 % here; 3 % of the travel is far above that
+        let err = (x1 - xd) / (xd - x0);
+        r.add(
+            "front as with the default controller (within 3 % of travel)",
+            format!(
+                "{x1:.4} m vs {xd:.4} m ({:+.2} %), largest dt {:.2e} s, mean {:.2e} s",
+                100.0 * err,
+                s.max_dt_s,
+                s.mean_dt_s
+            ),
+            err.abs() < 0.03,
+        );
+        Ok(())
+    })?;
     if let Some(dt) = largest {
         let name = "adaptive_twice";
         let mut scene = load(opts, "adaptive_largest.toml", None)?;
@@ -384,66 +399,63 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
             pass,
         });
     }
+    Ok(())
+}
 
+/// A tank at rest for 20 s.
+fn hydrostatic_20s(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cases) -> Result<(), CompareError> {
     // 6. a tank at rest for 20 s
-    run_case(
-        opts,
-        "hydrostatic_20s",
-        None,
-        &mut rows,
-        &mut cases,
-        &mut |r, s, sim, _out| {
-            let h = crate::reproduce::hydrostatic_check(sim, 0.5);
-            // at 1 s the tank's test measures 0.84 % (tests/hydrostatic.rs bounds it by 1 %); 20 s
-            // may let round-off grow, 2 % still means at rest
-            r.add(
-                "at rest: speed < 2 % of sqrt(g H)",
-                format!("{:.2} %", 100.0 * h.max_speed_m_s / h.sqrt_gh_m_s),
-                h.max_speed_m_s < 0.02 * h.sqrt_gh_m_s,
-            );
-            // as tests/hydrostatic.rs: RMS deviation from a line < 1 % of rho g H
-            r.add(
-                "pressure linear: RMS deviation < 1 % of rho g H",
-                format!("{:.3} %", 100.0 * h.profile_nonlinearity),
-                h.profile_nonlinearity < 0.01,
-            );
-            r.add(
-                "bottom pressure within 2 % of rho g H",
-                format!("{:+.2} %", 100.0 * h.bottom_pressure_error),
-                h.bottom_pressure_error.abs() < 0.02,
-            );
-            r.add(
-                "Poisson solves converged",
-                format!("{} not converged", s.poisson_not_converged),
-                s.poisson_not_converged == 0,
-            );
-            Ok(())
-        },
-    )?;
+    run_case(opts, "hydrostatic_20s", None, rows, cases, &mut |r, s, sim, _out| {
+        let h = crate::reproduce::hydrostatic_check(sim, 0.5);
+        // at 1 s the tank's test measures 0.84 % (tests/hydrostatic.rs bounds it by 1 %); 20 s
+        // may let round-off grow, 2 % still means at rest
+        r.add(
+            "at rest: speed < 2 % of sqrt(g H)",
+            format!("{:.2} %", 100.0 * h.max_speed_m_s / h.sqrt_gh_m_s),
+            h.max_speed_m_s < 0.02 * h.sqrt_gh_m_s,
+        );
+        // as tests/hydrostatic.rs: RMS deviation from a line < 1 % of rho g H
+        r.add(
+            "pressure linear: RMS deviation < 1 % of rho g H",
+            format!("{:.3} %", 100.0 * h.profile_nonlinearity),
+            h.profile_nonlinearity < 0.01,
+        );
+        r.add(
+            "bottom pressure within 2 % of rho g H",
+            format!("{:+.2} %", 100.0 * h.bottom_pressure_error),
+            h.bottom_pressure_error.abs() < 0.02,
+        );
+        r.add(
+            "Poisson solves converged",
+            format!("{} not converged", s.poisson_not_converged),
+            s.poisson_not_converged == 0,
+        );
+        Ok(())
+    })?;
+    Ok(())
+}
 
+/// The gate with no tailwater.
+fn gate_no_tailwater(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cases) -> Result<(), CompareError> {
     // 7. the gate with no tailwater
-    run_case(
-        opts,
-        "gate_no_tailwater",
-        None,
-        &mut rows,
-        &mut cases,
-        &mut |r, s, _sim, out| {
-            let (_, x1) = last_front(out)?;
-            // a frictionless jet leaves the 0.15 m reservoir at sqrt(2 g H) = 1.7 m/s
-            let bound = 0.156 + (2.0 * 9.81f64 * 0.15).sqrt() * s.t_reached_s;
-            r.add(
-                "jet runs downstream: front past 0.3 m, behind the frictionless jet",
-                format!("{x1:.3} m (bound {bound:.3})"),
-                x1 > 0.3 && x1 < bound,
-            );
-            Ok(())
-        },
-    )?;
+    run_case(opts, "gate_no_tailwater", None, rows, cases, &mut |r, s, _sim, out| {
+        let (_, x1) = last_front(out)?;
+        // a frictionless jet leaves the 0.15 m reservoir at sqrt(2 g H) = 1.7 m/s
+        let bound = 0.156 + (2.0 * 9.81f64 * 0.15).sqrt() * s.t_reached_s;
+        r.add(
+            "jet runs downstream: front past 0.3 m, behind the frictionless jet",
+            format!("{x1:.3} m (bound {bound:.3})"),
+            x1 > 0.3 && x1 < bound,
+        );
+        Ok(())
+    })?;
+    Ok(())
+}
 
-    // the table
+/// `stability.md`: every criterion, then the cases' wall times and commands.
+fn markdown(rows: &[Row], cases: &[(String, f64, String)]) -> String {
     let mut md = String::from("| case | criterion | measured | pass |\n|---|---|---|---|\n");
-    for r in &rows {
+    for r in rows {
         writeln!(
             md,
             "| {} | {} | {} | {} |",
@@ -455,11 +467,19 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
         .unwrap();
     }
     md.push_str("\n| case | wall time [s] | command |\n|---|---:|---|\n");
-    for (c, w, cmd) in &cases {
+    for (c, w, cmd) in cases {
         writeln!(md, "| {c} | {w:.1} | `{cmd}` |").unwrap();
     }
-    let table = opts.out.join("stability.md");
-    isph::output::write_atomic(&table, md.as_bytes())?;
-    crate::write_table(&rows, &opts.out.join("stability.csv"))?;
-    Ok(Report { rows, cases, table })
+    md
+}
+
+/// `stability.csv`: case, criterion, measured, pass.
+fn frame(rows: &[Row]) -> Result<polars::prelude::DataFrame, CompareError> {
+    polars::df!(
+        "case" => rows.iter().map(|r| r.case.as_str()).collect::<Vec<_>>(),
+        "criterion" => rows.iter().map(|r| r.criterion.as_str()).collect::<Vec<_>>(),
+        "measured" => rows.iter().map(|r| r.measured.as_str()).collect::<Vec<_>>(),
+        "pass" => rows.iter().map(|r| r.pass).collect::<Vec<_>>(),
+    )
+    .map_err(crate::table::err)
 }

@@ -1,14 +1,19 @@
 //! `compare reproduce`: runs the validation scenes with `isph`, compares them with every
-//! reference, and writes `report.md` with its figures and tables.
+//! reference, and writes `report.md` (rendered by `report`) with its figures, `errors.csv` (every
+//! row a quantity of `crate::quantity`) and `front_errors.csv`.
+
+mod report;
 
 use crate::cases::{data_dir, water_front_cases, FrontCase};
 use crate::data::Dataset;
+use crate::errors::ErrorRow;
 use crate::front::{compare_points, read_front, FrontError};
+use crate::multiphase::LandslideComparison;
 use crate::plot::{xy_chart, Series, Style, PALETTE};
+use crate::quantity;
 use crate::CompareError;
 use isph::run::{apply_overrides, run_with, RunOptions, Summary};
 use isph::Scene;
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, Clone)]
@@ -110,27 +115,24 @@ fn load_scene(data: &Path, file: &str, quick: bool) -> Result<Scene, CompareErro
     )?)
 }
 
+/// One water dam break of the report: its case, run and front errors.
+#[derive(Debug, Clone)]
+pub struct WaterCase {
+    pub title: &'static str,
+    pub scene_file: &'static str,
+    pub name: String,
+    pub summary: Summary,
+    pub errors: Vec<FrontError>,
+}
+
 /// Runs everything and writes the report.
 pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     let data = data_dir(opts.data.as_deref());
     let figs = opts.out.join("figures");
     let mut figures = Vec::new();
-    let mut front_errors = Vec::new();
     let mut summaries = Vec::new();
-    let mut md = String::new();
-    writeln!(md, "# Validation report\n").unwrap();
-    writeln!(
-        md,
-        "Produced by `compare reproduce`{}; ISPH results by `isph` {} (divergence-free projection, paper Sec. 3b).\n",
-        if opts.quick {
-            " --quick (coarse, short runs)"
-        } else {
-            ""
-        },
-        env!("CARGO_PKG_VERSION")
-    )
-    .unwrap();
-    writeln!(md, "Scope: the water cases of the ISPH core (tank at rest, two dam breaks), the mud dam break of the paper (case 4a), mud under a gate (case 4b) and the submarine landslide (the paper's third case), the last three against OpenFOAM VOF references (interFoam, multiphaseInterFoam for the landslide) generated from the same scene files.\n").unwrap();
+    // the markdown of the mud, gate and landslide sections, in order
+    let mut sections = Vec::new();
 
     // the tank at rest
     say(opts, "running hydrostatic.toml");
@@ -139,78 +141,12 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     let (s, sim) = run_with(scene, &opts.out.join("runs").join("hydrostatic"), opts.quiet)?;
     let hydro = hydrostatic_check(&sim, depth);
     summaries.push(s);
-    writeln!(md, "## Tank at rest (`hydrostatic.toml`)\n").unwrap();
-    writeln!(md, "| quantity | value | criterion |\n|---|---:|---|").unwrap();
-    writeln!(
-        md,
-        "| bottom pressure from a linear fit of P(y) | {:.1} Pa | rho g H = {:.1} Pa within 2 % |",
-        hydro.bottom_pressure_pa, hydro.rho_g_h_pa
-    )
-    .unwrap();
-    writeln!(md, "| its error | {:+.2} % | |", 100.0 * hydro.bottom_pressure_error).unwrap();
-    writeln!(
-        md,
-        "| error of the fitted gradient -dP/dy against rho g | {:+.2} % | |",
-        100.0 * hydro.gradient_error
-    )
-    .unwrap();
-    writeln!(
-        md,
-        "| RMS deviation from the linear profile / rho g H | {:.2} % | |",
-        100.0 * hydro.profile_nonlinearity
-    )
-    .unwrap();
-    writeln!(
-        md,
-        "| largest speed / sqrt(g H) at t_end | {:.2} % | below 1 % |\n",
-        100.0 * hydro.max_speed_m_s / hydro.sqrt_gh_m_s
-    )
-    .unwrap();
 
+    let mut water = Vec::new();
     for (k, case) in water_front_cases().into_iter().enumerate() {
-        say(opts, &format!("running {}", case.scene));
-        let scene = load_scene(&data, case.scene, opts.quick)?;
-        let name = scene.name.clone();
-        let run_dir = opts.out.join("runs").join(&name);
-        let (s, _) = run_with(scene, &run_dir, opts.quiet)?;
-        let z = case.nondim(&read_front(&run_dir)?);
-        let (series, errs) = front_case(&data, &case, &z, &s, PALETTE[k % PALETTE.len()])?;
-        let stem = figs.join(format!("front_{name}"));
-        figures.extend(xy_chart(
-            &stem,
-            case.title,
-            "T = t sqrt(2g/L)",
-            "Z = x_front / L",
-            &series,
-        )?);
-        writeln!(md, "## {} (`{}`)\n", case.title, case.scene).unwrap();
-        writeln!(
-            md,
-            "{} fluid particles, dx = {:.5} m, {} steps, {:.1} s wall.\n",
-            s.fluid_particles, s.dx_m, s.steps, s.wall_time_s
-        )
-        .unwrap();
-        writeln!(md, "![front](figures/front_{name}.png)\n").unwrap();
-        writeln!(
-            md,
-            "| reference | T | Z reference | Z ISPH | error |\n|---|---:|---:|---:|---:|"
-        )
-        .unwrap();
-        for e in &errs {
-            writeln!(
-                md,
-                "| {} | {:.3} | {:.3} | {:.3} | {:+.1} % |",
-                e.reference,
-                e.t_nondim,
-                e.z_reference,
-                e.z_simulated,
-                100.0 * e.relative_error
-            )
-            .unwrap();
-        }
-        writeln!(md).unwrap();
-        front_errors.extend(errs.into_iter().map(|e| (name.clone(), e)));
-        summaries.push(s);
+        let w = water_case(opts, &data, &case, k, &mut figures)?;
+        summaries.push(w.summary.clone());
+        water.push(w);
     }
 
     // the mud dam break, paper case 4a
@@ -218,19 +154,11 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     let scene = load_scene(&data, "dambreak_mud.toml", opts.quick)?;
     let run_dir = opts.out.join("runs").join("dambreak_mud");
     let mut vof_sources = Vec::new();
-    let vof = crate::vof::vof_result(
-        &scene,
-        &data,
-        &opts.out.join("vof").join("dambreak_mud"),
-        opts.vof,
-        opts.np,
-    )?;
-    say(opts, &format!("VOF reference of dambreak_mud: {}", vof.source));
-    vof_sources.push(("dambreak_mud".to_string(), vof.source));
+    let vof = vof_reference(opts, &data, &scene, "dambreak_mud", &mut vof_sources)?;
     let (s, _) = run_with(scene.clone(), &run_dir, opts.quiet)?;
     let mud = crate::mud::report(&data, &run_dir, &figs, &s, Some(&vof), Some(&scene))?;
     figures.extend(mud.figures);
-    md.push_str(&mud.markdown);
+    sections.push(mud.markdown);
     let mut errors = mud.errors;
     surface_error_rows(&mut errors, &mud.surface_differences, vof.source);
     summaries.push(s);
@@ -241,14 +169,12 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         say(opts, &format!("running {file}"));
         let scene = load_scene(&data, file, opts.quick)?;
         let name = scene.name.clone();
-        let vof = crate::vof::vof_result(&scene, &data, &opts.out.join("vof").join(&name), opts.vof, opts.np)?;
-        say(opts, &format!("VOF reference of {name}: {}", vof.source));
-        vof_sources.push((name.clone(), vof.source));
+        let vof = vof_reference(opts, &data, &scene, &name, &mut vof_sources)?;
         let run_dir = opts.out.join("runs").join(&name);
         let (s, _) = run_with(scene.clone(), &run_dir, opts.quiet)?;
         let g = crate::gate::report(&scene, &run_dir, &vof, &figs, &s)?;
         figures.extend(g.figures);
-        md.push_str(&g.markdown);
+        sections.push(g.markdown);
         surface_error_rows(&mut errors, &g.differences, vof.source);
         profile_differences.extend(g.differences);
         summaries.push(s);
@@ -256,20 +182,12 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     // the submarine landslide, the paper's third case (issue 8), against multiphaseInterFoam
     say(opts, "running multiphase/landslide.toml");
     let scene = load_scene(&data, "multiphase/landslide.toml", opts.quick)?;
-    let vof = crate::vof::vof_result(
-        &scene,
-        &data,
-        &opts.out.join("vof").join("landslide"),
-        opts.vof,
-        opts.np,
-    )?;
-    say(opts, &format!("VOF reference of landslide: {}", vof.source));
-    vof_sources.push(("landslide".to_string(), vof.source));
+    let vof = vof_reference(opts, &data, &scene, "landslide", &mut vof_sources)?;
     let run_dir = opts.out.join("runs").join("landslide");
     let (s, _) = run_with(scene.clone(), &run_dir, opts.quiet)?;
     let l = crate::multiphase::landslide_report(&scene, &run_dir, &s, &vof, &figs, "figures/")?;
     figures.extend(l.figures);
-    md.push_str(&l.markdown);
+    sections.push(l.markdown);
     landslide_error_rows(
         &mut errors,
         &l.comparison,
@@ -278,53 +196,26 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     );
     summaries.push(s);
 
-    writeln!(
-        md,
-        "VOF references used: {}.\n",
-        vof_sources
-            .iter()
-            .map(|(n, s)| format!("{n} ({s})"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    )
-    .unwrap();
-
-    writeln!(md, "## Computational demand (cf. paper Table 2)\n").unwrap();
-    writeln!(md, "| scene | fluid particles | steps | wall time [s] | mean Poisson iterations | threads |\n|---|---:|---:|---:|---:|---:|").unwrap();
-    for s in &summaries {
-        writeln!(
-            md,
-            "| {} | {} | {} | {:.1} | {:.1} | {} |",
-            s.scene, s.fluid_particles, s.steps, s.wall_time_s, s.mean_poisson_iterations, s.threads
-        )
-        .unwrap();
-    }
-    let mut csv = String::from("scene,reference,t_nondim,z_reference,z_simulated,relative_error\n");
-    for (scene, e) in &front_errors {
-        writeln!(
-            csv,
-            "{scene},{},{},{},{},{}",
-            e.reference, e.t_nondim, e.z_reference, e.z_simulated, e.relative_error
-        )
-        .unwrap();
-    }
-    isph::output::write_atomic(&opts.out.join("front_errors.csv"), csv.as_bytes())?;
-    let water_rows = front_errors.iter().map(|(scene, e)| crate::errors::ErrorRow {
-        scene: scene.clone(),
-        reference: e.reference.clone(),
-        quantity: "front_relative_error_at_T".into(),
-        t: e.t_nondim,
-        value: e.relative_error,
-        unit: "1",
-    });
+    let front_errors: Vec<(String, FrontError)> = water
+        .iter()
+        .flat_map(|w| w.errors.iter().map(|e| (w.name.clone(), e.clone())))
+        .collect();
+    crate::table::write_csv(&mut front_frame(&front_errors)?, &opts.out.join("front_errors.csv"))?;
+    let water_rows = front_errors
+        .iter()
+        .map(|(scene, e)| ErrorRow::of(scene, &e.reference, e.t_nondim, &quantity::FRONT_RELATIVE_ERROR_AT_T, e));
     let errors: Vec<_> = water_rows.chain(errors).collect();
     crate::errors::write_csv(&opts.out.join("errors.csv"), &errors)?;
-    writeln!(
-        md,
-        "\nAll error values: `errors.csv` ({} rows: scene, reference, quantity, time).",
-        errors.len()
-    )
-    .unwrap();
+    let md = report::markdown(&report::Contents {
+        quick: opts.quick,
+        version: env!("CARGO_PKG_VERSION"),
+        hydrostatic: &hydro,
+        water: &water,
+        sections: &sections,
+        vof_sources: &vof_sources,
+        summaries: &summaries,
+        error_rows: errors.len(),
+    });
     let report = opts.out.join("report.md");
     isph::output::write_atomic(&report, md.as_bytes())?;
     say(opts, &format!("wrote {}", report.display()));
@@ -340,58 +231,94 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     })
 }
 
+/// Runs one water dam break, draws its front figure and compares it with every reference.
+fn water_case(
+    opts: &Options,
+    data: &Path,
+    case: &FrontCase,
+    k: usize,
+    figures: &mut Vec<PathBuf>,
+) -> Result<WaterCase, CompareError> {
+    say(opts, &format!("running {}", case.scene));
+    let scene = load_scene(data, case.scene, opts.quick)?;
+    let name = scene.name.clone();
+    let run_dir = opts.out.join("runs").join(&name);
+    let (s, _) = run_with(scene, &run_dir, opts.quiet)?;
+    let z = case.nondim(&read_front(&run_dir)?);
+    let (series, errors) = front_case(data, case, &z, &s, PALETTE[k % PALETTE.len()])?;
+    let stem = opts.out.join("figures").join(format!("front_{name}"));
+    figures.extend(xy_chart(
+        &stem,
+        case.title,
+        "T = t sqrt(2g/L)",
+        "Z = x_front / L",
+        &series,
+    )?);
+    Ok(WaterCase {
+        title: case.title,
+        scene_file: case.scene,
+        name,
+        summary: s,
+        errors,
+    })
+}
+
+/// The VOF reference of `scene` (live or committed, as the options say), noted in `sources`.
+fn vof_reference(
+    opts: &Options,
+    data: &Path,
+    scene: &Scene,
+    name: &str,
+    sources: &mut Vec<(String, &'static str)>,
+) -> Result<crate::vof::VofResult, CompareError> {
+    let vof = crate::vof::vof_result(scene, data, &opts.out.join("vof").join(name), opts.vof, opts.np)?;
+    say(opts, &format!("VOF reference of {name}: {}", vof.source));
+    sources.push((name.to_string(), vof.source));
+    Ok(vof)
+}
+
+/// `front_errors.csv`: every water front point against its reference.
+fn front_frame(front_errors: &[(String, FrontError)]) -> Result<polars::prelude::DataFrame, CompareError> {
+    let col = |f: fn(&FrontError) -> f64| front_errors.iter().map(|(_, e)| f(e)).collect::<Vec<_>>();
+    polars::df!(
+        "scene" => front_errors.iter().map(|(s, _)| s.as_str()).collect::<Vec<_>>(),
+        "reference" => front_errors.iter().map(|(_, e)| e.reference.as_str()).collect::<Vec<_>>(),
+        "t_nondim" => col(|e| e.t_nondim),
+        "z_reference" => col(|e| e.z_reference),
+        "z_simulated" => col(|e| e.z_simulated),
+        "relative_error" => col(|e| e.relative_error),
+    )
+    .map_err(crate::table::err)
+}
+
 /// Rows of errors.csv for the landslide against its VOF reference: the slide front and
 /// thickness over the whole history (t = the end time), each gauge, each output time's surface.
-fn landslide_error_rows(
-    errors: &mut Vec<crate::errors::ErrorRow>,
-    c: &crate::multiphase::LandslideComparison,
-    reference: &str,
-    t_end: f64,
-) {
-    let mut push = |quantity: String, t: f64, value: f64| {
-        errors.push(crate::errors::ErrorRow {
-            scene: "landslide".into(),
-            reference: reference.to_string(),
-            quantity,
-            t,
-            value,
-            unit: "m",
-        })
-    };
-    push("slide_front_rms".into(), t_end, c.front_rms_m);
-    push("slide_front_max".into(), t_end, c.front_max_m);
-    push("slide_thickness_rms".into(), t_end, c.thickness_rms_m);
-    for &(x, rms, _) in &c.gauges {
-        push(format!("gauge_x{x}m_surface_rms"), t_end, rms);
+fn landslide_error_rows(errors: &mut Vec<ErrorRow>, c: &LandslideComparison, reference: &str, t_end: f64) {
+    for q in &quantity::LANDSLIDE {
+        errors.push(ErrorRow::of("landslide", reference, t_end, q, c));
     }
-    for &(t, rms, _) in &c.surfaces {
-        push("surface_rms".into(), t, rms);
+    for g in &c.gauges {
+        let mut row = ErrorRow::of("landslide", reference, t_end, &quantity::GAUGE_SURFACE_RMS, g);
+        row.quantity = quantity::gauge_name(g.0);
+        errors.push(row);
+    }
+    for s in &c.surfaces {
+        errors.push(ErrorRow::of(
+            "landslide",
+            reference,
+            s.0,
+            &quantity::LANDSLIDE_SURFACE_RMS,
+            s,
+        ));
     }
 }
 
 /// Rows of errors.csv for surface differences against a VOF reference.
-fn surface_error_rows(
-    errors: &mut Vec<crate::errors::ErrorRow>,
-    differences: &[crate::gate::ProfileDifference],
-    source: &str,
-) {
+fn surface_error_rows(errors: &mut Vec<ErrorRow>, differences: &[crate::gate::ProfileDifference], source: &str) {
+    let reference = format!("VOF interFoam ({source})");
     for d in differences {
-        for (quantity, value, unit) in [
-            ("surface_rms", d.rms_m, "m"),
-            ("surface_max", d.max_m, "m"),
-            ("surface_rms_relative_to_depth", d.rms_m / d.depth_m, "1"),
-            ("surface_max_relative_to_depth", d.max_m / d.depth_m, "1"),
-            ("isoline_mean_distance", d.mean_distance_m, "m"),
-            ("isoline_hausdorff", d.hausdorff_m, "m"),
-        ] {
-            errors.push(crate::errors::ErrorRow {
-                scene: d.scene.clone(),
-                reference: format!("VOF interFoam ({source})"),
-                quantity: quantity.into(),
-                t: d.t_s,
-                value,
-                unit,
-            });
+        for q in &quantity::SURFACE {
+            errors.push(ErrorRow::of(&d.scene, &reference, d.t_s, q, d));
         }
     }
 }

@@ -1,0 +1,445 @@
+//! Convergence studies (`compare converge`): one scene at several particle spacings (ISPH) and
+//! cell sizes (VOF), with the cost of each level, the error of each against the finest VOF level
+//! and against its own solver's finest level, the observed order of convergence, Roache's grid
+//! convergence index and the Richardson-extrapolated value (the maths in `crate::gci`, Celik et
+//! al. 2008; the functionals and norms in `crate::quantity`; the markdown and figures in
+//! `report`).
+//!
+//! The tables (`levels.csv`, `errors.csv`, `orders.csv`, `slopes.csv`) are polars DataFrames;
+//! the orders and slopes are computed from the errors DataFrame, one group per solver and time.
+
+mod report;
+
+use crate::gci::{log_slope, richardson};
+use crate::profile::read_surface;
+use crate::quantity::{SurfaceAt, SurfaceQuantity, FUNCTIONALS, NORMS, RMS_VS_OWN_FINEST, RMS_VS_VOF_FINEST};
+use crate::table::{err, f64_column};
+use crate::vof::VofMode;
+use crate::CompareError;
+use isph::run::{apply_overrides, run_with, RunOptions};
+use isph::Scene;
+use polars::prelude::*;
+use std::path::PathBuf;
+
+/// Options of `compare converge`.
+#[derive(Debug, Clone)]
+pub struct Options {
+    pub scene: Scene,
+    /// Particle spacings of the ISPH levels [m].
+    pub dx_m: Vec<f64>,
+    /// Cell sizes of the VOF levels [m] (none: no VOF levels).
+    pub cells_m: Vec<f64>,
+    pub out: PathBuf,
+    pub data: PathBuf,
+    pub vof: VofMode,
+    pub np: usize,
+    /// interFoam's largest step for levels finer than the scene's cell [s] (1e-4 keeps the
+    /// contact line clean at 1.25 mm, docs/validation.md).
+    pub fine_vof_max_dt_s: f64,
+    pub quiet: bool,
+}
+
+/// One run of the study.
+#[derive(Debug, Clone)]
+pub struct Level {
+    /// "isph" or "vof".
+    pub solver: String,
+    /// Particle spacing or cell size [m].
+    pub h_m: f64,
+    /// Particles (fluid) or cells.
+    pub size: usize,
+    pub steps: u64,
+    /// Wall-clock seconds of the run (interFoam's execution time for VOF) [s].
+    pub wall_s: f64,
+    /// "live" or "committed" (VOF), "live" (ISPH).
+    pub source: String,
+    pub dir: PathBuf,
+}
+
+/// The errors of one level at one output time.
+#[derive(Debug, Clone)]
+pub struct ErrorRow {
+    pub solver: String,
+    pub h_m: f64,
+    pub size: usize,
+    pub wall_s: f64,
+    pub t_s: f64,
+    /// [`RMS_VS_VOF_FINEST`] [m] (NaN for that level itself).
+    pub rms_vs_vof_finest_m: f64,
+    /// [`RMS_VS_OWN_FINEST`] [m] (NaN for that level itself).
+    pub rms_vs_own_finest_m: f64,
+    /// The value of each of `quantity::FUNCTIONALS`, in that order.
+    pub functionals: Vec<f64>,
+}
+
+impl ErrorRow {
+    /// The value of functional `q` (NaN if it is not one of `quantity::FUNCTIONALS`).
+    pub fn functional(&self, q: &SurfaceQuantity) -> f64 {
+        FUNCTIONALS
+            .iter()
+            .position(|f| f.name == q.name)
+            .map_or(f64::NAN, |k| self.functionals[k])
+    }
+}
+
+/// Observed order and GCI of one quantity over the three finest levels of one solver.
+#[derive(Debug, Clone)]
+pub struct OrderRow {
+    pub solver: String,
+    pub quantity: String,
+    pub t_s: f64,
+    /// h of the three levels used, fine to coarse [m].
+    pub h1_m: f64,
+    pub h2_m: f64,
+    pub h3_m: f64,
+    pub phi1: f64,
+    pub phi2: f64,
+    pub phi3: f64,
+    /// Observed order (NaN when it cannot be computed).
+    pub order: f64,
+    /// Richardson-extrapolated value (NaN outside the asymptotic range).
+    pub extrapolated: f64,
+    /// GCI of the finest level, relative.
+    pub gci_fine: f64,
+    /// Roache's GCI32 / (r21^p GCI21) on absolute errors: 1 in the asymptotic range.
+    pub asymptotic_ratio: f64,
+    /// Plain statement of what the numbers mean.
+    pub verdict: String,
+}
+
+/// Observed order of an error norm: the least-squares slope of ln(error) against ln(h).
+#[derive(Debug, Clone)]
+pub struct SlopeRow {
+    pub solver: String,
+    pub norm: String,
+    pub t_s: f64,
+    pub levels: usize,
+    pub slope: f64,
+}
+
+/// What the study produced.
+#[derive(Debug, Clone)]
+pub struct Study {
+    pub levels: Vec<Level>,
+    pub errors: Vec<ErrorRow>,
+    pub orders: Vec<OrderRow>,
+    pub slopes: Vec<SlopeRow>,
+    pub figures: Vec<PathBuf>,
+    pub report: PathBuf,
+}
+
+fn say(opts: &Options, msg: &str) {
+    if !opts.quiet {
+        eprintln!("[converge] {msg}");
+    }
+}
+
+fn label(h: f64) -> String {
+    format!("{:.3}mm", h * 1e3).replace('.', "p")
+}
+
+/// The ISPH level at spacing `dx`.
+fn isph_level(opts: &Options, dx: f64) -> Result<Level, CompareError> {
+    let scene = apply_overrides(
+        opts.scene.clone(),
+        &RunOptions {
+            dx_m: Some(dx),
+            t_end_s: None,
+            quiet: true,
+        },
+    )?;
+    let dir = opts.out.join("isph").join(label(dx));
+    say(opts, &format!("isph dx = {} mm", dx * 1e3));
+    let (s, _) = run_with(scene, &dir, opts.quiet)?;
+    Ok(Level {
+        solver: "isph".into(),
+        h_m: dx,
+        size: s.fluid_particles,
+        steps: s.steps,
+        wall_s: s.wall_time_s,
+        source: "live".into(),
+        dir,
+    })
+}
+
+/// The VOF level at cell size `cell`: a committed reference made at that cell if there is one
+/// (and the mode allows), else a live interFoam run.
+fn vof_level(opts: &Options, cell: f64) -> Result<Level, CompareError> {
+    let mut scene = opts.scene.clone();
+    let base_cell = scene.vof.as_ref().map(|v| v.cell_m).unwrap_or(cell);
+    if let Some(v) = scene.vof.as_mut() {
+        v.cell_m = cell;
+        if cell < base_cell * (1.0 - 1e-9) {
+            v.max_dt_s = v.max_dt_s.min(opts.fine_vof_max_dt_s);
+        }
+    }
+    let committed = crate::vof::committed_at(&scene, &opts.data, cell)?;
+    let use_committed = match opts.vof {
+        VofMode::Committed => true,
+        VofMode::Live => false,
+        VofMode::Auto => committed.is_some() || openfoam_cases::locate().is_none(),
+    };
+    let r = if use_committed {
+        committed.ok_or_else(|| {
+            CompareError::Vof(format!(
+                "no committed VOF result of {} at {} mm cells in {} (and interFoam {})",
+                scene.name,
+                cell * 1e3,
+                opts.data.join("reference").join(&scene.name).display(),
+                if openfoam_cases::locate().is_some() {
+                    "not asked for: --vof committed"
+                } else {
+                    "not on PATH"
+                }
+            ))
+        })?
+    } else {
+        let dir = opts.out.join("vof").join(label(cell));
+        say(opts, &format!("interFoam cell = {} mm", cell * 1e3));
+        openfoam_cases::run::run(&scene, &dir, cell, opts.np).map_err(|e| CompareError::Vof(e.to_string()))?;
+        crate::vof::read_result(dir, "live")?
+    };
+    Ok(Level {
+        solver: "vof".into(),
+        h_m: cell,
+        size: r.cells,
+        steps: 0,
+        wall_s: r.execution_time_s,
+        source: r.source.into(),
+        dir: r.dir,
+    })
+}
+
+/// Runs the study and writes `<out>/converge.md`, `levels.csv`, `errors.csv`, `orders.csv`,
+/// `slopes.csv` and the figures.
+pub fn run(opts: &Options) -> Result<Study, CompareError> {
+    let mut dx = opts.dx_m.clone();
+    dx.sort_by(|a, b| b.partial_cmp(a).expect("finite"));
+    let mut cells = opts.cells_m.clone();
+    cells.sort_by(|a, b| b.partial_cmp(a).expect("finite"));
+    if dx.len() < 2 {
+        return Err(CompareError::Table(format!(
+            "--dx: give at least two spacings (three for an order), got {}",
+            dx.len()
+        )));
+    }
+    if !cells.is_empty() && opts.scene.vof.is_none() {
+        return Err(CompareError::Vof(format!(
+            "--cell: scene {} has no [vof] table",
+            opts.scene.name
+        )));
+    }
+    let mut levels = Vec::new();
+    for &h in &dx {
+        levels.push(isph_level(opts, h)?);
+    }
+    for &c in &cells {
+        levels.push(vof_level(opts, c)?);
+    }
+    let times: Vec<f64> = opts.scene.output.times_s.iter().copied().filter(|&t| t > 0.0).collect();
+    let errors = measure(opts, &levels, &times);
+    let mut error_table = errors_frame(&errors)?;
+    let (orders, slopes) = orders(&error_table, &times)?;
+    let figures = report::figures(opts, &levels, &errors, &times)?;
+    crate::table::write_csv(&mut levels_frame(&levels)?, &opts.out.join("levels.csv"))?;
+    crate::table::write_csv(&mut error_table, &opts.out.join("errors.csv"))?;
+    crate::table::write_csv(&mut orders_frame(&orders)?, &opts.out.join("orders.csv"))?;
+    crate::table::write_csv(&mut slopes_frame(&slopes)?, &opts.out.join("slopes.csv"))?;
+    let report = opts.out.join("converge.md");
+    let md = report::markdown(opts, &levels, &errors, &orders, &slopes, &figures);
+    isph::output::write_atomic(&report, md.as_bytes())?;
+    Ok(Study {
+        levels,
+        errors,
+        orders,
+        slopes,
+        figures,
+        report,
+    })
+}
+
+/// The norms and functionals of every level at every time (a level without a surface at a
+/// time has no row there). The whole tank: RMS over the x both surfaces cover, stations at
+/// fractions of its length.
+fn measure(opts: &Options, levels: &[Level], times: &[f64]) -> Vec<ErrorRow> {
+    let window = crate::gate::tank_x(&opts.scene);
+    let finest = |solver: &str| {
+        levels
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.solver == solver)
+            .min_by(|a, b| a.1.h_m.partial_cmp(&b.1.h_m).expect("finite"))
+            .map(|(k, _)| k)
+    };
+    let (vof_finest, isph_finest) = (finest("vof"), finest("isph"));
+    let mut errors = Vec::new();
+    for &t in times {
+        let surfaces: Vec<Option<SurfaceAt>> = levels
+            .iter()
+            .map(|l| {
+                read_surface(&l.dir, t).ok().map(|lines| SurfaceAt {
+                    lines,
+                    window,
+                    h_m: l.h_m,
+                })
+            })
+            .collect();
+        for (k, l) in levels.iter().enumerate() {
+            let Some(s) = &surfaces[k] else { continue };
+            let norm = |q: &crate::quantity::NormQuantity, other: Option<usize>| match other {
+                Some(j) if j != k => surfaces[j].as_ref().map_or(f64::NAN, |o| (q.eval)(s, o)),
+                _ => f64::NAN,
+            };
+            let own = if l.solver == "vof" { vof_finest } else { isph_finest };
+            errors.push(ErrorRow {
+                solver: l.solver.clone(),
+                h_m: l.h_m,
+                size: l.size,
+                wall_s: l.wall_s,
+                t_s: t,
+                rms_vs_vof_finest_m: norm(&RMS_VS_VOF_FINEST, vof_finest),
+                rms_vs_own_finest_m: norm(&RMS_VS_OWN_FINEST, own),
+                functionals: FUNCTIONALS.iter().map(|q| (q.eval)(s)).collect(),
+            });
+        }
+    }
+    errors
+}
+
+/// The column of norm `q` in the errors table.
+fn norm_column(q: &crate::quantity::NormQuantity) -> String {
+    format!("{}_m", q.name)
+}
+
+/// Orders of every functional over the three finest levels of each solver, and slopes of the
+/// error norms over all levels, from the errors table grouped by solver and time.
+fn orders(errors: &DataFrame, times: &[f64]) -> Result<(Vec<OrderRow>, Vec<SlopeRow>), CompareError> {
+    let mut orders = Vec::new();
+    let mut slopes = Vec::new();
+    for solver in ["isph", "vof"] {
+        for &t in times {
+            let mask = errors.column("solver").map_err(err)?.str().map_err(err)?.equal(solver)
+                & errors.column("t_s").map_err(err)?.f64().map_err(err)?.equal(t);
+            let group = errors
+                .filter(&mask)
+                .map_err(err)?
+                .sort(["h_m"], SortMultipleOptions::default().with_maintain_order(true))
+                .map_err(err)?;
+            let h = f64_column(&group, "h_m")?;
+            if h.len() >= 3 {
+                for q in &FUNCTIONALS {
+                    let v = f64_column(&group, q.name)?;
+                    let phi = [v[0], v[1], v[2]];
+                    // a functional no level has (a front in a full tank) gets no row
+                    if phi.iter().any(|v| v.is_finite()) {
+                        orders.push(order_row(solver, q.name, t, [h[0], h[1], h[2]], phi));
+                    }
+                }
+            }
+            for q in &NORMS {
+                let v = f64_column(&group, &norm_column(q))?;
+                let pts: Vec<(f64, f64)> = h.iter().copied().zip(v).collect();
+                let n = pts.iter().filter(|p| p.1.is_finite() && p.1 > 0.0).count();
+                if n >= 2 {
+                    slopes.push(SlopeRow {
+                        solver: solver.into(),
+                        norm: q.name.into(),
+                        t_s: t,
+                        levels: n,
+                        slope: log_slope(&pts),
+                    });
+                }
+            }
+        }
+    }
+    Ok((orders, slopes))
+}
+
+/// The order row of one quantity: `crate::gci::richardson` of its three finest levels.
+fn order_row(solver: &str, quantity: &str, t: f64, h: [f64; 3], phi: [f64; 3]) -> OrderRow {
+    let r = richardson(h, phi);
+    OrderRow {
+        solver: solver.into(),
+        quantity: quantity.into(),
+        t_s: t,
+        h1_m: h[0],
+        h2_m: h[1],
+        h3_m: h[2],
+        phi1: phi[0],
+        phi2: phi[1],
+        phi3: phi[2],
+        order: r.order,
+        extrapolated: r.extrapolated,
+        gci_fine: r.gci_fine,
+        asymptotic_ratio: r.asymptotic_ratio,
+        verdict: r.verdict,
+    }
+}
+
+/// `levels.csv`.
+fn levels_frame(levels: &[Level]) -> Result<DataFrame, CompareError> {
+    df!(
+        "solver" => levels.iter().map(|l| l.solver.as_str()).collect::<Vec<_>>(),
+        "h_m" => levels.iter().map(|l| l.h_m).collect::<Vec<_>>(),
+        "size" => levels.iter().map(|l| l.size as u64).collect::<Vec<_>>(),
+        "steps" => levels.iter().map(|l| l.steps).collect::<Vec<_>>(),
+        "wall_s" => levels.iter().map(|l| l.wall_s).collect::<Vec<_>>(),
+        "source" => levels.iter().map(|l| l.source.as_str()).collect::<Vec<_>>(),
+    )
+    .map_err(err)
+}
+
+/// `errors.csv`: the level, the norms (columns `<norm>_m`), one column per functional.
+fn errors_frame(errors: &[ErrorRow]) -> Result<DataFrame, CompareError> {
+    let col = |f: fn(&ErrorRow) -> f64| errors.iter().map(f).collect::<Vec<_>>();
+    let mut df = df!(
+        "solver" => errors.iter().map(|e| e.solver.as_str()).collect::<Vec<_>>(),
+        "h_m" => col(|e| e.h_m),
+        "size" => errors.iter().map(|e| e.size as u64).collect::<Vec<_>>(),
+        "wall_s" => col(|e| e.wall_s),
+        "t_s" => col(|e| e.t_s),
+        norm_column(&RMS_VS_VOF_FINEST) => col(|e| e.rms_vs_vof_finest_m),
+        norm_column(&RMS_VS_OWN_FINEST) => col(|e| e.rms_vs_own_finest_m),
+    )
+    .map_err(err)?;
+    for (k, q) in FUNCTIONALS.iter().enumerate() {
+        let values: Vec<f64> = errors.iter().map(|e| e.functionals[k]).collect();
+        df.with_column(Column::new(q.name.into(), values)).map_err(err)?;
+    }
+    Ok(df)
+}
+
+/// `orders.csv`.
+fn orders_frame(orders: &[OrderRow]) -> Result<DataFrame, CompareError> {
+    let col = |f: fn(&OrderRow) -> f64| orders.iter().map(f).collect::<Vec<_>>();
+    let text = |f: fn(&OrderRow) -> &str| orders.iter().map(f).collect::<Vec<_>>();
+    df!(
+        "solver" => text(|o| &o.solver),
+        "quantity" => text(|o| &o.quantity),
+        "t_s" => col(|o| o.t_s),
+        "h1_m" => col(|o| o.h1_m),
+        "h2_m" => col(|o| o.h2_m),
+        "h3_m" => col(|o| o.h3_m),
+        "phi1" => col(|o| o.phi1),
+        "phi2" => col(|o| o.phi2),
+        "phi3" => col(|o| o.phi3),
+        "order" => col(|o| o.order),
+        "extrapolated" => col(|o| o.extrapolated),
+        "gci_fine" => col(|o| o.gci_fine),
+        "asymptotic_ratio" => col(|o| o.asymptotic_ratio),
+        "verdict" => text(|o| &o.verdict),
+    )
+    .map_err(err)
+}
+
+/// `slopes.csv`.
+fn slopes_frame(slopes: &[SlopeRow]) -> Result<DataFrame, CompareError> {
+    df!(
+        "solver" => slopes.iter().map(|s| s.solver.as_str()).collect::<Vec<_>>(),
+        "norm" => slopes.iter().map(|s| s.norm.as_str()).collect::<Vec<_>>(),
+        "t_s" => slopes.iter().map(|s| s.t_s).collect::<Vec<_>>(),
+        "levels" => slopes.iter().map(|s| s.levels as u64).collect::<Vec<_>>(),
+        "slope" => slopes.iter().map(|s| s.slope).collect::<Vec<_>>(),
+    )
+    .map_err(err)
+}
