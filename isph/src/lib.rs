@@ -2,13 +2,28 @@
 //! after Ghadampour et al. (2013), "Numerical simulation of free surface mudflow using
 //! incompressible SPH". Equation numbers in comments refer to that paper.
 //!
-//! Module map: `kernel` (Eq. 10), `neighbours` (cell lists), `particles` (arrays and initial
-//! lattice), `boundary` (walls), `pressure` (projection; `pressure::poisson` assembles Eq. 15),
-//! `krylov` (CG, BiCGSTAB, preconditioners), `amg` (multigrid preconditioner), `rheology` (Eq. 27 and regularisations),
-//! `turbulence` (Smagorinsky, Eqs. 5-8), `viscosity` (the viscous stage: `operators` Eqs. 23-24
-//! and Morris, `implicit` backward Euler), `shifting`, `timestep`,
-//! `simulation` (one step), `run` (a whole run with outputs), `checkpoint` (save and resume), `scene` (TOML scenes), `output`,
-//! `surface` (free-surface isoline), `diagnostics` (Eq. 28, front), `bench`.
+//! Module map, by concept (each module's own doc gives its formulas and references):
+//!
+//! - scene and its configuration: `scene` (reads the TOML file and composes the tables), `config`
+//!   (the scene error and the shared range checks); each table's type and checks live with the
+//!   physics below (`pressure::config`, `viscosity::config`, `boundary::config`, `timestep`,
+//!   `rheology`, `region`, `material`, `turbulence`, `shifting`, `output`, `vof`);
+//! - particles: `particles` (structure of arrays), `placement` (the initial lattice), `region`
+//!   (rectangles and polygons of initial fluid), `material` (the fluids of a scene);
+//! - SPH operators: `kernel` (Eq. 10 and the full-lattice kernel sum), `neighbours` (cell lists,
+//!   Verlet refresh), `geometry` (vectors, polylines);
+//! - boundaries: `boundary` (`walls` geometry, `adami2012` wall pressure and velocity,
+//!   `morris1997` pair mirror, the wall state);
+//! - the step: `simulation` (`build` assembles the stages a scene declares, `stages` runs them),
+//!   `pressure` (projection: density, free surface, `poisson` assembly of Eq. 15, pressure
+//!   gradient Eq. 22), `viscosity` (`operators` Eqs. 23-24 and Morris, `implicit` backward Euler),
+//!   `rheology` (Eq. 27 and regularisations), `turbulence` (Smagorinsky, Eqs. 5-8), `shifting`
+//!   (Lind et al. 2012), `timestep` (fixed or adaptive dt);
+//! - linear algebra: `sparse` (CSR assembly, products), `krylov` (CG, BiCGSTAB, Jacobi and
+//!   ILU(0)), `amg` (smoothed-aggregation multigrid);
+//! - a run: `run` (time loop; `outputs` histories, fields, checkpoints; `summary`), `checkpoint`
+//!   (save and resume), `output` (file formats, atomic writes), `surface` (free-surface
+//!   isoline), `diagnostics` (Eq. 28, front, phase extent), `progress`, `bench`.
 
 pub mod amg;
 pub mod bench;

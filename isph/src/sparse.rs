@@ -61,26 +61,6 @@ pub fn join(n_cols: usize, chunks: Vec<RowChunk>) -> CsMat<f64> {
     CsMat::new((n_rows, n_cols), indptr, indices, data)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rows_merge_duplicates_and_chunks_join_in_order() {
-        let mut a = RowChunk::default();
-        a.push_row(&mut [(2, 1.0), (0, 2.0), (2, 0.5)]);
-        let mut b = RowChunk::default();
-        b.push_row(&mut [(1, 3.0)]);
-        b.push_row(&mut []);
-        let m = join(3, vec![a, b]);
-        assert_eq!(m.rows(), 3);
-        assert_eq!(m.get(0, 0), Some(&2.0));
-        assert_eq!(m.get(0, 2), Some(&1.5));
-        assert_eq!(m.get(1, 1), Some(&3.0));
-        assert_eq!(m.nnz(), 3);
-    }
-}
-
 /// out[k] = f(k) for every k, in parallel only for long vectors.
 pub fn fill(out: &mut [f64], f: impl Fn(usize, f64) -> f64 + Sync) {
     if out.len() < PARALLEL_MIN {
@@ -103,4 +83,24 @@ pub fn spmv(a: &CsMat<f64>, x: &[f64], y: &mut [f64]) {
         }
         s
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_merge_duplicates_and_chunks_join_in_order() {
+        let mut a = RowChunk::default();
+        a.push_row(&mut [(2, 1.0), (0, 2.0), (2, 0.5)]);
+        let mut b = RowChunk::default();
+        b.push_row(&mut [(1, 3.0)]);
+        b.push_row(&mut []);
+        let m = join(3, vec![a, b]);
+        assert_eq!(m.rows(), 3);
+        assert_eq!(m.get(0, 0), Some(&2.0));
+        assert_eq!(m.get(0, 2), Some(&1.5));
+        assert_eq!(m.get(1, 1), Some(&3.0));
+        assert_eq!(m.nnz(), 3);
+    }
 }
