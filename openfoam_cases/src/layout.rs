@@ -44,172 +44,22 @@ pub struct Layout {
 const EPS: f64 = 1e-9;
 
 impl Layout {
-    /// The mesh of `scene` at cell size `cell` [m].
+    /// The mesh of `scene` at cell size `cell` [m]: the tank (its box, bed and closed sides), the
+    /// open top and the plates are read and checked in that order, then the break lines, the
+    /// cells per interval, the blocks the plates fill and, on a sloped bed, the buried staircase
+    /// are laid out.
     pub fn from_scene(scene: &Scene, cell: f64) -> Result<Self, CaseError> {
-        let unsupported = |k: usize, why: &str| CaseError::Unsupported {
-            field: format!("walls[{k}]"),
-            why: why.to_string(),
-        };
-        // the tank: bounding box of the one-sided walls
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for w in scene.walls.iter().filter(|w| w.solid_side != SolidSide::Both) {
-            for p in &w.points_m {
-                for d in 0..2 {
-                    lo[d] = lo[d].min(p[d]);
-                    hi[d] = hi[d].max(p[d]);
-                }
-            }
-        }
-        if !lo[0].is_finite() {
-            return Err(CaseError::Unsupported {
-                field: "walls".into(),
-                why: "a VOF case needs a tank: one-sided walls along the left, bottom and right \
-                      sides of a rectangle"
-                    .into(),
-            });
-        }
-        // every one-sided segment lies on the left or right side or on the bed, a polyline that
-        // runs from the left side to the right one with x increasing
-        let mut covered = [0.0f64; 2];
-        let mut bed_segments: Vec<([f64; 2], [f64; 2], usize)> = Vec::new();
-        for (k, w) in scene.walls.iter().enumerate() {
-            if w.solid_side == SolidSide::Both {
-                continue;
-            }
-            for s in w.points_m.windows(2) {
-                let (a, b) = (s[0], s[1]);
-                if (a[0] - lo[0]).abs() < EPS && (b[0] - lo[0]).abs() < EPS {
-                    covered[0] += (b[1] - a[1]).abs();
-                } else if (a[0] - hi[0]).abs() < EPS && (b[0] - hi[0]).abs() < EPS {
-                    covered[1] += (b[1] - a[1]).abs();
-                } else if (a[0] - b[0]).abs() < EPS {
-                    return Err(unsupported(
-                        k,
-                        &format!(
-                            "segment ({}, {}) - ({}, {}) is a vertical step inside the tank [{}, {}]; \
-                             the VOF bed must be a polyline with x increasing",
-                            a[0], a[1], b[0], b[1], lo[0], hi[0]
-                        ),
-                    ));
-                } else if a[0] < b[0] {
-                    bed_segments.push((a, b, k));
-                } else {
-                    bed_segments.push((b, a, k));
-                }
-            }
-        }
-        bed_segments.sort_by(|p, q| p.0[0].total_cmp(&q.0[0]));
-        let mut bed_x = vec![lo[0]];
-        let mut bed_y = Vec::new();
-        for &(a, b, k) in &bed_segments {
-            let x_last = *bed_x.last().expect("starts with the left side");
-            if (a[0] - x_last).abs() > EPS || bed_y.last().is_some_and(|&y: &f64| (y - a[1]).abs() > EPS) {
-                return Err(unsupported(
-                    k,
-                    &format!(
-                        "segment ({}, {}) - ({}, {}) does not continue the bed from x = {x_last} m: \
-                         a VOF tank has one bed from its left side to its right side and an open top",
-                        a[0], a[1], b[0], b[1]
-                    ),
-                ));
-            }
-            if bed_y.is_empty() {
-                bed_y.push(a[1]);
-            }
-            bed_x.push(b[0]);
-            bed_y.push(b[1]);
-        }
-        let (width, height) = (hi[0] - lo[0], hi[1] - lo[1]);
-        let bed_end = *bed_x.last().expect("one point at least");
-        if bed_y.is_empty() || (bed_end - hi[0]).abs() > EPS {
-            return Err(CaseError::Unsupported {
-                field: "walls".into(),
-                why: format!(
-                    "the bed of the tank covers x = {} to {bed_end} m of its {width} m length; a VOF \
-                     case needs it closed from side to side",
-                    lo[0]
-                ),
-            });
-        }
-        let (left, right) = (hi[1] - bed_y[0], hi[1] - bed_y[bed_y.len() - 1]);
-        if covered[0] < left - EPS || covered[1] < right - EPS {
-            return Err(CaseError::Unsupported {
-                field: "walls".into(),
-                why: format!(
-                    "the one-sided walls cover {:.4} m of the left side ({left} m above the bed) and \
-                     {:.4} m of the right side ({right} m above the bed) of the tank, {height} m high; \
-                     a VOF case needs both closed",
-                    covered[0], covered[1]
-                ),
-            });
-        }
+        let (lo, hi) = tank_box(scene)?;
+        let (covered, bed_segments) = tank_segments(scene, lo, hi)?;
+        let (bed_x, bed_y) = chain_bed(&bed_segments, lo, hi)?;
+        check_sides_closed(covered, &bed_y, lo, hi)?;
         let flat = bed_y.iter().all(|&y| (y - lo[1]).abs() < EPS);
-        let hi_bed = bed_y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let top = match scene.vof.as_ref().and_then(|v| v.top_m) {
-            Some(t) if t <= hi_bed + 4.0 * cell => {
-                return Err(CaseError::Unsupported {
-                    field: "vof.top_m".into(),
-                    why: format!("{t} m leaves less than four cells above the bed at y = {hi_bed} m"),
-                })
-            }
-            Some(t) => t,
-            None => hi[1],
-        };
-        // a flat bed's corners are not breaks: its mesh stays the one of a plain rectangle
-        let mut xb = if flat { vec![lo[0], hi[0]] } else { bed_x.clone() };
-        let mut yb = vec![lo[1], top];
-        // plates: vertical two-sided walls
-        let mut plates = Vec::new();
-        for (k, w) in scene.walls.iter().enumerate() {
-            if w.solid_side != SolidSide::Both {
-                continue;
-            }
-            if !flat {
-                return Err(unsupported(k, "a plate needs a flat bed in a VOF case"));
-            }
-            let x = w.points_m[0][0];
-            if w.points_m.iter().any(|p| (p[0] - x).abs() > EPS) {
-                return Err(unsupported(
-                    k,
-                    "a two-sided wall must be a vertical plate in a VOF case",
-                ));
-            }
-            let half = 0.5 * w.thickness_m.unwrap_or(0.0);
-            let y0 = w.points_m.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min) - half;
-            let y1 = w.points_m.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max) + half;
-            if x - half <= lo[0] + EPS || x + half >= hi[0] - EPS {
-                return Err(unsupported(k, "a plate must stand inside the tank"));
-            }
-            xb.extend([x - half, x + half]);
-            for y in [y0, y1] {
-                if y > lo[1] + EPS && y < top - EPS {
-                    yb.push(y);
-                }
-            }
-            plates.push((x - half, x + half, y0, y1));
-        }
-        let dedup = |v: &mut Vec<f64>| {
-            v.sort_by(f64::total_cmp);
-            v.dedup_by(|a, b| (*a - *b).abs() < EPS);
-        };
-        dedup(&mut xb);
-        dedup(&mut yb);
-        let cells = |b: &[f64]| -> Vec<usize> {
-            b.windows(2)
-                .map(|w| (((w[1] - w[0]) / cell).round() as usize).max(1))
-                .collect()
-        };
-        let (nx, ny) = (cells(&xb), cells(&yb));
-        let n_bx = xb.len() - 1;
-        let mut solid = vec![false; n_bx * (yb.len() - 1)];
-        for bj in 0..yb.len() - 1 {
-            for bi in 0..n_bx {
-                let (xm, ym) = (0.5 * (xb[bi] + xb[bi + 1]), 0.5 * (yb[bj] + yb[bj + 1]));
-                solid[bj * n_bx + bi] = plates
-                    .iter()
-                    .any(|&(x0, x1, y0, y1)| xm > x0 && xm < x1 && ym > y0 && ym < y1);
-            }
-        }
+        let top = open_top(scene, &bed_y, hi[1], cell)?;
+        let plates = plates(scene, flat, lo, hi)?;
+        let xb = x_breaks(flat, &bed_x, lo, hi, &plates);
+        let yb = y_breaks(lo[1], top, &plates);
+        let (nx, ny) = (cells_per_interval(&xb, cell), cells_per_interval(&yb, cell));
+        let solid = solid_blocks(&xb, &yb, &plates);
         let mut layout = Layout {
             x_breaks: xb,
             y_breaks: yb,
@@ -222,15 +72,21 @@ impl Layout {
             buried: Vec::new(),
         };
         if !flat {
-            let (xc, yc) = layout.centres();
-            layout.buried = yc
-                .iter()
-                .flat_map(|&y| xc.iter().map(move |&x| (x, y)))
-                // a centre on the bed (within rounding) is buried too: see the module doc
-                .map(|(x, y)| y <= layout.bed_at(x) + EPS)
-                .collect();
+            layout.buried = layout.buried_cells();
         }
         Ok(layout)
+    }
+
+    /// buried[iy * nx + ix] of the tensor grid: whether the cell's centre lies on or below the
+    /// bed (heights in m, compared within `EPS`), the staircase `subsetMesh` cuts out of a sloped
+    /// bed. Needs the break lines, cell counts and bed of `self`.
+    fn buried_cells(&self) -> Vec<bool> {
+        let (xc, yc) = self.centres();
+        yc.iter()
+            .flat_map(|&y| xc.iter().map(move |&x| (x, y)))
+            // a centre on the bed (within rounding) is buried too: see the module doc
+            .map(|(x, y)| y <= self.bed_at(x) + EPS)
+            .collect()
     }
 
     /// Height of the bed at x [m].
@@ -323,6 +179,250 @@ impl Layout {
     pub fn y_edges(&self) -> Vec<f64> {
         edges(&self.y_breaks, &self.ny)
     }
+}
+
+/// A vertical two-sided wall (a gate) as the rectangle it fills [m]: its faces x0 < x1 and its
+/// lower and upper ends y0 < y1, thickness included.
+#[derive(Debug, Clone, Copy)]
+struct Plate {
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+/// A bed segment: its ends (x [m], y [m]) with x increasing and the index of its wall.
+type BedSegment = ([f64; 2], [f64; 2], usize);
+
+/// The refusal of `walls[k]` for the reason `why`.
+fn unsupported_wall(k: usize, why: &str) -> CaseError {
+    CaseError::Unsupported {
+        field: format!("walls[{k}]"),
+        why: why.to_string(),
+    }
+}
+
+/// The tank: the bounding box of the one-sided walls' points, (lower-left, upper-right) as
+/// (x, y) [m]. Refused when the scene has no one-sided wall.
+fn tank_box(scene: &Scene) -> Result<([f64; 2], [f64; 2]), CaseError> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for w in scene.walls.iter().filter(|w| w.solid_side != SolidSide::Both) {
+        for p in &w.points_m {
+            for d in 0..2 {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+    }
+    if !lo[0].is_finite() {
+        return Err(CaseError::Unsupported {
+            field: "walls".into(),
+            why: "a VOF case needs a tank: one-sided walls along the left, bottom and right \
+                  sides of a rectangle"
+                .into(),
+        });
+    }
+    Ok((lo, hi))
+}
+
+/// Sorts every one-sided wall segment of the tank `lo`..`hi` [m] onto the left side, the right
+/// side or the bed: the lengths [m] of the left and right sides the walls cover, and the bed
+/// segments oriented with x increasing, ordered by their left end. A vertical segment inside the
+/// tank (a step in the bed) is refused.
+fn tank_segments(scene: &Scene, lo: [f64; 2], hi: [f64; 2]) -> Result<([f64; 2], Vec<BedSegment>), CaseError> {
+    let mut covered = [0.0f64; 2];
+    let mut bed_segments: Vec<BedSegment> = Vec::new();
+    for (k, w) in scene.walls.iter().enumerate() {
+        if w.solid_side == SolidSide::Both {
+            continue;
+        }
+        for s in w.points_m.windows(2) {
+            let (a, b) = (s[0], s[1]);
+            if (a[0] - lo[0]).abs() < EPS && (b[0] - lo[0]).abs() < EPS {
+                covered[0] += (b[1] - a[1]).abs();
+            } else if (a[0] - hi[0]).abs() < EPS && (b[0] - hi[0]).abs() < EPS {
+                covered[1] += (b[1] - a[1]).abs();
+            } else if (a[0] - b[0]).abs() < EPS {
+                return Err(unsupported_wall(
+                    k,
+                    &format!(
+                        "segment ({}, {}) - ({}, {}) is a vertical step inside the tank [{}, {}]; \
+                         the VOF bed must be a polyline with x increasing",
+                        a[0], a[1], b[0], b[1], lo[0], hi[0]
+                    ),
+                ));
+            } else if a[0] < b[0] {
+                bed_segments.push((a, b, k));
+            } else {
+                bed_segments.push((b, a, k));
+            }
+        }
+    }
+    bed_segments.sort_by(|p, q| p.0[0].total_cmp(&q.0[0]));
+    Ok((covered, bed_segments))
+}
+
+/// Chains the bed segments (ordered by x) into one polyline from the tank's left side `lo[0]` to
+/// its right side `hi[0]`: the x [m] and y [m] of its corners. Refused when a segment does not
+/// start where the previous one ended or the bed does not reach the right side.
+fn chain_bed(bed_segments: &[BedSegment], lo: [f64; 2], hi: [f64; 2]) -> Result<(Vec<f64>, Vec<f64>), CaseError> {
+    let mut bed_x = vec![lo[0]];
+    let mut bed_y = Vec::new();
+    for &(a, b, k) in bed_segments {
+        let x_last = *bed_x.last().expect("starts with the left side");
+        if (a[0] - x_last).abs() > EPS || bed_y.last().is_some_and(|&y: &f64| (y - a[1]).abs() > EPS) {
+            return Err(unsupported_wall(
+                k,
+                &format!(
+                    "segment ({}, {}) - ({}, {}) does not continue the bed from x = {x_last} m: \
+                     a VOF tank has one bed from its left side to its right side and an open top",
+                    a[0], a[1], b[0], b[1]
+                ),
+            ));
+        }
+        if bed_y.is_empty() {
+            bed_y.push(a[1]);
+        }
+        bed_x.push(b[0]);
+        bed_y.push(b[1]);
+    }
+    let width = hi[0] - lo[0];
+    let bed_end = *bed_x.last().expect("one point at least");
+    if bed_y.is_empty() || (bed_end - hi[0]).abs() > EPS {
+        return Err(CaseError::Unsupported {
+            field: "walls".into(),
+            why: format!(
+                "the bed of the tank covers x = {} to {bed_end} m of its {width} m length; a VOF \
+                 case needs it closed from side to side",
+                lo[0]
+            ),
+        });
+    }
+    Ok((bed_x, bed_y))
+}
+
+/// Checks that the one-sided walls close both sides of the tank `lo`..`hi` [m] from the bed
+/// (heights `bed_y` [m] of its corners) up to the tank's top `hi[1]`, given the lengths
+/// `covered` [m] of the left and right sides they cover.
+fn check_sides_closed(covered: [f64; 2], bed_y: &[f64], lo: [f64; 2], hi: [f64; 2]) -> Result<(), CaseError> {
+    let (left, right) = (hi[1] - bed_y[0], hi[1] - bed_y[bed_y.len() - 1]);
+    if covered[0] < left - EPS || covered[1] < right - EPS {
+        let height = hi[1] - lo[1];
+        return Err(CaseError::Unsupported {
+            field: "walls".into(),
+            why: format!(
+                "the one-sided walls cover {:.4} m of the left side ({left} m above the bed) and \
+                 {:.4} m of the right side ({right} m above the bed) of the tank, {height} m high; \
+                 a VOF case needs both closed",
+                covered[0], covered[1]
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// The open top of the mesh [m]: the scene's `vof.top_m`, else the top `tank_top` [m] of the
+/// tank's walls. Refused when it leaves fewer than four cells of size `cell` [m] above the
+/// highest bed corner (heights `bed_y` [m]).
+fn open_top(scene: &Scene, bed_y: &[f64], tank_top: f64, cell: f64) -> Result<f64, CaseError> {
+    let hi_bed = bed_y.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    match scene.vof.as_ref().and_then(|v| v.top_m) {
+        Some(t) if t <= hi_bed + 4.0 * cell => Err(CaseError::Unsupported {
+            field: "vof.top_m".into(),
+            why: format!("{t} m leaves less than four cells above the bed at y = {hi_bed} m"),
+        }),
+        Some(t) => Ok(t),
+        None => Ok(tank_top),
+    }
+}
+
+/// The scene's two-sided walls as plates [m], in wall order. Refused unless each is a vertical
+/// plate standing strictly inside the tank `lo`..`hi` [m] on a `flat` bed.
+fn plates(scene: &Scene, flat: bool, lo: [f64; 2], hi: [f64; 2]) -> Result<Vec<Plate>, CaseError> {
+    let mut plates = Vec::new();
+    for (k, w) in scene.walls.iter().enumerate() {
+        if w.solid_side != SolidSide::Both {
+            continue;
+        }
+        if !flat {
+            return Err(unsupported_wall(k, "a plate needs a flat bed in a VOF case"));
+        }
+        let x = w.points_m[0][0];
+        if w.points_m.iter().any(|p| (p[0] - x).abs() > EPS) {
+            return Err(unsupported_wall(
+                k,
+                "a two-sided wall must be a vertical plate in a VOF case",
+            ));
+        }
+        let half = 0.5 * w.thickness_m.unwrap_or(0.0);
+        let y0 = w.points_m.iter().map(|p| p[1]).fold(f64::INFINITY, f64::min) - half;
+        let y1 = w.points_m.iter().map(|p| p[1]).fold(f64::NEG_INFINITY, f64::max) + half;
+        if x - half <= lo[0] + EPS || x + half >= hi[0] - EPS {
+            return Err(unsupported_wall(k, "a plate must stand inside the tank"));
+        }
+        plates.push(Plate {
+            x0: x - half,
+            x1: x + half,
+            y0,
+            y1,
+        });
+    }
+    Ok(plates)
+}
+
+/// The x break lines [m], increasing: the tank's sides `lo[0]` and `hi[0]`, the bed's corners
+/// `bed_x` [m] unless the bed is `flat` (its mesh stays the one of a plain rectangle), and both
+/// faces of every plate.
+fn x_breaks(flat: bool, bed_x: &[f64], lo: [f64; 2], hi: [f64; 2], plates: &[Plate]) -> Vec<f64> {
+    let mut xb = if flat { vec![lo[0], hi[0]] } else { bed_x.to_vec() };
+    for p in plates {
+        xb.extend([p.x0, p.x1]);
+    }
+    sorted_breaks(xb)
+}
+
+/// The y break lines [m], increasing: the bed `bottom` [m], the open `top` [m] and each plate's
+/// lower and upper end that lies strictly between them.
+fn y_breaks(bottom: f64, top: f64, plates: &[Plate]) -> Vec<f64> {
+    let mut yb = vec![bottom, top];
+    for p in plates {
+        for y in [p.y0, p.y1] {
+            if y > bottom + EPS && y < top - EPS {
+                yb.push(y);
+            }
+        }
+    }
+    sorted_breaks(yb)
+}
+
+/// Break lines `v` [m] sorted, with lines closer than `EPS` merged into the first.
+fn sorted_breaks(mut v: Vec<f64>) -> Vec<f64> {
+    v.sort_by(f64::total_cmp);
+    v.dedup_by(|a, b| (*a - *b).abs() < EPS);
+    v
+}
+
+/// Cells in each interval between neighbouring break lines `b` [m]: round(length / `cell` [m]),
+/// at least one.
+fn cells_per_interval(b: &[f64], cell: f64) -> Vec<usize> {
+    b.windows(2)
+        .map(|w| (((w[1] - w[0]) / cell).round() as usize).max(1))
+        .collect()
+}
+
+/// solid[bj * n_bx + bi] for the blocks between the break lines `xb`, `yb` [m]: whether block
+/// (bi, bj) lies inside a plate (its centre strictly inside the plate's rectangle), so it is not
+/// meshed.
+fn solid_blocks(xb: &[f64], yb: &[f64], plates: &[Plate]) -> Vec<bool> {
+    let n_bx = xb.len() - 1;
+    let mut solid = vec![false; n_bx * (yb.len() - 1)];
+    for bj in 0..yb.len() - 1 {
+        for bi in 0..n_bx {
+            let (xm, ym) = (0.5 * (xb[bi] + xb[bi + 1]), 0.5 * (yb[bj] + yb[bj + 1]));
+            solid[bj * n_bx + bi] = plates.iter().any(|p| xm > p.x0 && xm < p.x1 && ym > p.y0 && ym < p.y1);
+        }
+    }
+    solid
 }
 
 fn edges(b: &[f64], n: &[usize]) -> Vec<f64> {
