@@ -9,8 +9,8 @@
 # Each scene in data/scenes (including multiphase/ and stability/) runs at its own dx and
 # numerics but to a short end time T (listed below, chosen so that the whole set takes a few
 # minutes on 2 cores), with output times T/2 and T and a history every T/20; the scene is copied
-# with those two lines changed, nothing else. summary.json and steps.csv are not fingerprinted:
-# they hold wall-clock times.
+# with those three lines changed, nothing else. summary.json is not fingerprinted: it holds
+# wall-clock times.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=$(realpath -m "$1")

@@ -3,7 +3,7 @@
 //! Every table rejects unknown keys, every required key must be present, and every value is
 //! checked against the range it may take; an error names the field, the value and what is
 //! allowed. A scene declares the physics it needs (viscosity, shifting, periodicity, outputs) and
-//! the time step is assembled from exactly those parts (`simulation::stages`).
+//! the time step is assembled from exactly those parts (`simulation::build`).
 //!
 //! This module reads the file and composes the tables; each table's type and its checks live
 //! beside the physics it configures (`config` lists where), and are re-exported here.
