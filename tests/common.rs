@@ -103,6 +103,18 @@ pub fn openfoam_available(test: &str) -> bool {
         !ci,
         "{test}: interFoam is not on PATH, and CI=true requires it (apt-get install -y openfoam)"
     );
-    eprintln!("SKIPPED {test}: interFoam is not on PATH (apt-get install -y openfoam to run it)");
+    note_skipped(test, "interFoam is not on PATH (apt-get install -y openfoam to run it)");
     false
+}
+
+/// Says that `test` skipped and why: on stderr, and as a line of the file named by
+/// `TEST_SKIP_LOG` when set, which `.ci/run` counts (a CI run with a skipped test fails).
+pub fn note_skipped(test: &str, why: &str) {
+    eprintln!("SKIPPED {test}: {why}");
+    if let Ok(path) = std::env::var("TEST_SKIP_LOG") {
+        use std::io::Write;
+        if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(path) {
+            let _ = writeln!(f, "{test}: {why}");
+        }
+    }
 }

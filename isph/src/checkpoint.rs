@@ -85,6 +85,9 @@ pub struct RunState {
     pub next_history_s: f64,
     /// Next checkpoint time [s]; None without checkpoints.
     pub next_checkpoint_s: Option<f64>,
+    /// Time of the last checkpoint written [s].
+    #[serde(default)]
+    pub last_checkpoint_s: Option<f64>,
     /// Wall-clock seconds of the run before this process [s].
     pub wall_time_before_s: f64,
 }
@@ -248,6 +251,29 @@ impl Checkpoint {
             && s.time_s >= 0.0;
         if !finite {
             return Err(bad("it holds a non-finite value".into()));
+        }
+        let positive = s
+            .kernel_density
+            .iter()
+            .chain(&s.density)
+            .chain(&s.wall_rest_density)
+            .all(|&x| x > 0.0);
+        if !positive {
+            return Err(bad("it holds a density <= 0".into()));
+        }
+        // walls never move: their particles must be where the scene puts them
+        let nf = sim.particles.n_fluid;
+        if let Some(k) = (nf..n).find(|&w| from_v2(&s.pos[w..w + 1])[0] != sim.particles.pos[w]) {
+            return Err(bad(format!(
+                "wall particle {k} is at {:?}, but its scene puts it at ({}, {})",
+                s.pos[k], sim.particles.pos[k].x, sim.particles.pos[k].y
+            )));
+        }
+        if let Some(i) = (0..nf).find(|&i| sim.outside_domain(&from_v2(&s.pos[i..i + 1])[0])) {
+            return Err(bad(format!(
+                "fluid particle {i} at {:?} is outside the walls' extent",
+                s.pos[i]
+            )));
         }
         let p = &mut sim.particles;
         p.pos = from_v2(&s.pos);

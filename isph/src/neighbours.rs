@@ -134,7 +134,9 @@ impl Grid {
         let natural_y = (span.y / support).floor() + 1.0;
         let limit = (4 * pos.len()).max(1024) as f64;
         let scale = (natural_x * natural_y / limit).sqrt().max(1.0);
-        let max_nx = (natural_x / scale).floor().max(1.0);
+        // clamped to the limit: with one particle flung 1e30 m along x the square-root scaling
+        // alone left 5e16 columns (found by the checkpoint fuzz)
+        let max_nx = (natural_x / scale).floor().clamp(1.0, limit);
         let max_ny = (limit / max_nx).floor().max(1.0);
         let (nx, cx, px) = match periodic {
             Some(p) => {

@@ -139,6 +139,46 @@ fn a_killed_run_resumed_from_its_checkpoint_ends_bit_identical() {
 }
 
 #[test]
+fn the_final_state_is_written_at_t_end_whatever_the_output_times() {
+    // the K-O scene's first output time is 0.1738 s: a run to 0.05 s once wrote no field and no
+    // surface at all (issue 20)
+    let dir = scratch("final");
+    let s = scene("dambreak_water_ko.toml");
+    let out = dir.join("run");
+    ok(&[
+        "run",
+        s.to_str().unwrap(),
+        "--t-end",
+        "0.05",
+        "--checkpoint-every",
+        "0.03",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let all = files(&out);
+    for want in [
+        "fields/t_0.0500.vtu",
+        "surface/t_0.0500.csv",
+        "checkpoints/t_0.0300.json",
+        "checkpoints/t_0.0500.json",
+    ] {
+        assert!(all.contains(&PathBuf::from(want)), "{want} missing from {all:?}");
+    }
+    let pvd = std::fs::read_to_string(out.join("fields/fields.pvd")).unwrap();
+    assert_eq!(pvd.matches("t_0.0500.vtu").count(), 1, "{pvd}");
+    // resuming the finished run from its final checkpoint adds nothing twice
+    let last = out.join("checkpoints/t_0.0500.json");
+    ok(&["run", "--resume", last.to_str().unwrap(), "--quiet"]);
+    let pvd = std::fs::read_to_string(out.join("fields/fields.pvd")).unwrap();
+    assert_eq!(pvd.matches("t_0.0500.vtu").count(), 1, "{pvd}");
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    let times = &summary[summary.find("\"output_times_s\"").unwrap()..];
+    let times = &times[..times.find(']').unwrap()];
+    assert!(times.contains("0.05"), "the final time is listed: {times}");
+}
+
+#[test]
 fn one_and_two_threads_give_identical_output() {
     let dir = scratch("threads");
     // the mud dam break exercises every stage: implicit Herschel-Bulkley viscosity, LES, shifting
@@ -473,9 +513,18 @@ fn meshio_reads_the_vtu_files() {
         }
         Ok(o) if in_ci => panic!("meshio failed in CI: {}", String::from_utf8_lossy(&o.stderr)),
         Err(e) if in_ci => panic!("python3 missing in CI: {e}"),
-        _ => eprintln!(
-            "SKIPPED meshio_reads_the_vtu_files: python3 with meshio is not installed here (pip install meshio)"
-        ),
+        _ => {
+            // as tests/common.rs `note_skipped` (this crate cannot use that one): stderr, and a
+            // line of $TEST_SKIP_LOG, which .ci/run counts
+            let why = "python3 with meshio is not installed here (pip install meshio)";
+            eprintln!("SKIPPED meshio_reads_the_vtu_files: {why}");
+            if let Ok(path) = std::env::var("TEST_SKIP_LOG") {
+                use std::io::Write;
+                if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(path) {
+                    let _ = writeln!(f, "meshio_reads_the_vtu_files: {why}");
+                }
+            }
+        }
     }
 }
 

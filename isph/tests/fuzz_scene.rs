@@ -1,21 +1,58 @@
-//! Fuzzing the scene reader (issue 7): scenes mutated at random from a seed corpus (every shipped
-//! scene, `data/scenes/**`, and `tests/fuzz_corpus/`) must never panic. Each mutant is parsed and
-//! validated; one that passes is built into a `Simulation` and, if small, stepped once. Errors
-//! are fine, panics are not (proptest reports one with the shrunken mutant, and keeps it in
-//! `tests/fuzz_scene.proptest-regressions` so that it is replayed first ever after).
+//! Fuzzing the scene and checkpoint readers (issues 7 and 20): scenes mutated at random from a
+//! seed corpus (every shipped scene, `data/scenes/**` including `multiphase/`, and
+//! `tests/fuzz_corpus/`) and checkpoints mutated from ones written by small runs must never
+//! panic. Each scene mutant is parsed and validated; one that passes is built into a
+//! `Simulation` and, if small, stepped once. Each checkpoint mutant is read and, if its scene is
+//! small, restored and stepped once. Errors are fine, panics are not (proptest reports one with
+//! the shrunken mutant, and keeps it in `tests/fuzz_scene.proptest-regressions` so that it is
+//! replayed first ever after).
 //!
-//! The default run makes 300 mutants (about 10 s). A longer fuzz:
+//! The random seed is printed at the start; it is fixed (`FIXED_SEED`) when CI=true, so a CI run
+//! is reproducible, and FUZZ_SEED=N sets it. The default run makes 300 scene mutants and 100
+//! checkpoint mutants (about 15 s). A longer fuzz:
 //!   PROPTEST_CASES=20000 cargo test --release -p isph --test fuzz_scene
 
+use isph::checkpoint::Checkpoint;
 use isph::{Scene, Simulation};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, FileFailurePersistence};
-use std::path::Path;
+use proptest::test_runner::{Config, FileFailurePersistence, RngSeed};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// The seed of a CI run (any fixed number: the point is that a CI failure replays).
+const FIXED_SEED: u64 = 20_261_217;
+
+/// FUZZ_SEED if set, else `FIXED_SEED` in CI, else one from the clock; printed, for replay.
+fn rng_seed() -> u64 {
+    static SEED: OnceLock<u64> = OnceLock::new();
+    *SEED.get_or_init(|| {
+        let ci = std::env::var("CI").is_ok_and(|v| v == "true");
+        let seed = std::env::var("FUZZ_SEED")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or_else(|| {
+                if ci {
+                    FIXED_SEED
+                } else {
+                    std::time::SystemTime::now()
+                        .duration_since(std::time::UNIX_EPOCH)
+                        .map_or(FIXED_SEED, |d| d.as_nanos() as u64)
+                }
+            });
+        eprintln!("fuzz seed {seed} (replay: FUZZ_SEED={seed} cargo test --release -p isph --test fuzz_scene)");
+        seed
+    })
+}
 
 fn seeds() -> Vec<String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut v = Vec::new();
-    for d in ["../data/scenes", "../data/scenes/stability", "tests/fuzz_corpus"] {
+    for d in [
+        "../data/scenes",
+        "../data/scenes/multiphase",
+        "../data/scenes/stability",
+        "tests/fuzz_corpus",
+    ] {
         let mut files: Vec<_> = std::fs::read_dir(root.join(d))
             .unwrap()
             .map(|e| e.unwrap().path())
@@ -164,19 +201,95 @@ fn exercise(text: &str) {
     }
 }
 
-fn cases() -> u32 {
+fn cases(default: u32) -> u32 {
     std::env::var("PROPTEST_CASES")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(300)
+        .unwrap_or(default)
+}
+
+/// Checkpoint files written by two small runs (one phase, and two phases, whose walls carry
+/// their own rest density): the seeds of the checkpoint fuzz, as (text, directory).
+fn checkpoint_seeds() -> &'static [String] {
+    static SEEDS: OnceLock<Vec<String>> = OnceLock::new();
+    SEEDS.get_or_init(|| {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes");
+        let out = std::env::temp_dir().join(format!("isph_fuzz_checkpoints_{}", std::process::id()));
+        let mut seeds = Vec::new();
+        for (file, dx) in [
+            ("hydrostatic.toml", 0.05),
+            ("multiphase/two_layer_hydrostatic.toml", 0.025),
+        ] {
+            let scene = Scene::from_file(&root.join(file)).unwrap();
+            let opts = isph::run::RunOptions {
+                dx_m: Some(dx),
+                t_end_s: Some(0.02),
+                quiet: true,
+            };
+            let mut scene = isph::run::apply_overrides(scene, &opts).unwrap();
+            scene.output.checkpoint_interval_s = Some(0.01);
+            scene.output.vtu = false;
+            scene.output.surface = false;
+            let dir = out.join(file.replace('/', "_"));
+            isph::run::run_with(scene, &dir, true).unwrap();
+            let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join("checkpoints"))
+                .unwrap()
+                .map(|e| e.unwrap().path())
+                .collect();
+            files.sort();
+            seeds.extend(files.iter().map(|f| std::fs::read_to_string(f).unwrap()));
+        }
+        let _ = std::fs::remove_dir_all(&out);
+        assert!(seeds.len() >= 2, "no checkpoint seeds written");
+        seeds
+    })
+}
+
+/// What a checkpoint given to `isph run --resume` goes through: read (format, parse, scene),
+/// restore (lengths, finite values) and, if small, one step.
+fn exercise_checkpoint(text: &str, case: u64) {
+    let path = std::env::temp_dir().join(format!("isph_fuzz_{}_{case}.json", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    if let Ok(c) = Checkpoint::read(&path) {
+        if c.scene.estimated_particles().0 <= 3e4 {
+            if let Ok(mut sim) = c.restore(&path) {
+                let t_end = sim.scene.numerics.t_end_s;
+                let _ = sim.step(t_end);
+            }
+        }
+    }
+    let _ = std::fs::remove_file(&path);
+}
+
+fn config(default_cases: u32) -> Config {
+    Config {
+        cases: cases(default_cases),
+        rng_seed: RngSeed::Fixed(rng_seed()),
+        failure_persistence: Some(Box::new(FileFailurePersistence::WithSource("proptest-regressions"))),
+        ..Config::default()
+    }
 }
 
 proptest! {
-    #![proptest_config(Config {
-        cases: cases(),
-        failure_persistence: Some(Box::new(FileFailurePersistence::WithSource("proptest-regressions"))),
-        ..Config::default()
-    })]
+    #![proptest_config(config(100))]
+
+    #[test]
+    fn no_checkpoint_makes_the_reader_or_the_solver_panic(
+        seed in any::<usize>(),
+        case in any::<u64>(),
+        mutations in proptest::collection::vec(mutation(), 1..4),
+    ) {
+        let seeds = checkpoint_seeds();
+        let mut text = seeds[seed % seeds.len()].clone();
+        for m in &mutations {
+            text = apply(&text, m);
+        }
+        exercise_checkpoint(&text, case);
+    }
+}
+
+proptest! {
+    #![proptest_config(config(300))]
 
     #[test]
     fn no_scene_makes_the_reader_or_the_solver_panic(
@@ -189,6 +302,17 @@ proptest! {
             text = apply(&text, m);
         }
         exercise(&text);
+    }
+}
+
+#[test]
+fn every_checkpoint_seed_resumes() {
+    for (k, s) in checkpoint_seeds().iter().enumerate() {
+        let path = std::env::temp_dir().join(format!("isph_fuzz_seed_{}_{k}.json", std::process::id()));
+        std::fs::write(&path, s).unwrap();
+        let c = Checkpoint::read(&path).unwrap();
+        c.restore(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
     }
 }
 

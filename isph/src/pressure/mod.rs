@@ -220,7 +220,8 @@ pub fn solve_pressure(
     (report, wall)
 }
 
-/// Pressure acceleration -(1/rho) grad P of every fluid particle by the paper's Eq. (22),
+/// Pressure acceleration -(1/rho) grad P of every fluid particle by the paper's Eq. (22) (one
+/// phase; the `corrector` stage of a multi-phase scene calls `pressure_acceleration_multiphase`),
 ///
 ///   (1/rho grad P)_i = sum_j m_j (P_i / rho_i^2 + P_j / rho_j^2) grad_i W_ij,
 ///
@@ -237,9 +238,6 @@ pub fn solve_pressure(
 /// with V = m / rho: antisymmetric (momentum-conserving), zero for a uniform pressure, continuous
 /// in P across a density jump; for one phase it is Eq. (22) exactly.
 pub fn pressure_acceleration(p: &Particles, nb: &Neighbours) -> Vec<Vec2> {
-    if p.is_multiphase() {
-        return pressure_acceleration_multiphase(p, nb);
-    }
     (0..p.n_fluid)
         .into_par_iter()
         .map(|i| {
@@ -256,7 +254,8 @@ pub fn pressure_acceleration(p: &Particles, nb: &Neighbours) -> Vec<Vec2> {
         .collect()
 }
 
-fn pressure_acceleration_multiphase(p: &Particles, nb: &Neighbours) -> Vec<Vec2> {
+/// The pair force of Hu & Adams (2006) above, for multi-phase scenes.
+pub fn pressure_acceleration_multiphase(p: &Particles, nb: &Neighbours) -> Vec<Vec2> {
     (0..p.n_fluid)
         .into_par_iter()
         .map(|i| {

@@ -105,8 +105,9 @@ pub struct Control {
     pub fault: Option<Fault>,
 }
 
-/// Runs from `start` to the scene's end time, writing every output into `out`. Checkpoints are
-/// written every `output.checkpoint_interval_s`; a run that goes unstable writes its last good
+/// Runs from `start` to the scene's end time, writing every output into `out`, and the final
+/// state at the end time whatever the output times. Checkpoints are written every
+/// `output.checkpoint_interval_s` (and at the end); a run that goes unstable writes its last good
 /// state to `checkpoints/last_good.json` and `fields/last_good.vtu`, its histories and its summary,
 /// and returns the error.
 pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, Simulation), RunError> {
@@ -170,6 +171,7 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
                     next += cdt;
                 }
                 st.next_checkpoint_s = Some(next);
+                st.last_checkpoint_s = Some(sim.time);
                 io.checkpoint(&sim, &st, &crate::checkpoint::path_at(out, sim.time))?;
             }
         }
@@ -182,6 +184,10 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
         });
     }
     progress.finish();
+    let mut out_times = out_times;
+    if error.is_none() {
+        write_final_state(&sim, &io, &mut st, &mut out_times)?;
+    }
     let mut last_good = None;
     if error.is_some() {
         // the step was rolled back: `sim` holds the last good state
@@ -213,6 +219,31 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
         });
     }
     Ok((summary, sim))
+}
+
+/// The final state of a completed run, whatever the scene's output times: the free surface and
+/// fields at t_end unless an output time was there already (the time joins `out_times`), and a
+/// checkpoint at t_end when the scene asks for checkpoints.
+fn write_final_state(
+    sim: &Simulation,
+    io: &RunOutputs,
+    st: &mut RunState,
+    out_times: &mut Vec<f64>,
+) -> Result<(), OutputError> {
+    let t_end = sim.scene.numerics.t_end_s;
+    let at_end = |t: f64| (sim.time - t).abs() <= 1e-9 * t_end.max(1.0);
+    if !out_times.last().is_some_and(|&t| at_end(t)) {
+        // a run resumed from its final checkpoint has written the final state already
+        if !st.pvd.last().is_some_and(|p| at_end(p.0)) {
+            io.write_outputs(sim, sim.time, &mut st.pvd)?;
+        }
+        out_times.push(sim.time);
+    }
+    if sim.scene.output.checkpoint_interval_s.is_some() && !st.last_checkpoint_s.is_some_and(at_end) {
+        st.last_checkpoint_s = Some(sim.time);
+        io.checkpoint(sim, st, &crate::checkpoint::path_at(io.out, sim.time))?;
+    }
+    Ok(())
 }
 
 /// The counters of a run starting at t = 0: the first history rows, and the outputs due at 0.

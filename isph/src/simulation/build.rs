@@ -22,13 +22,14 @@ pub fn stages(scene: &Scene) -> Vec<Stage> {
         s.push(Stage::Predictor);
     }
     s.extend([Stage::Drift, Stage::Neighbours]);
-    if scene.materials().len() > 1 {
+    let multiphase = scene.materials().len() > 1;
+    if multiphase {
         s.push(Stage::WallRestDensity);
     }
     s.extend([
         Stage::DensityAndSurface,
         Stage::Projection,
-        Stage::Corrector,
+        Stage::Corrector { multiphase },
         Stage::Boundaries,
     ]);
     if scene.shifting.is_some() {
@@ -88,7 +89,8 @@ pub fn surface_condition(scene: &Scene, kernel: &Kernel) -> pressure::poisson::S
 }
 
 /// A line per stage for `isph check` and the tests: the stage's name and the parts it runs
-/// (for the viscous predictor: explicit or implicit, the operator, each phase's law, LES).
+/// (for the viscous predictor: explicit or implicit, the operator, each phase's law, LES; for
+/// the corrector of a multi-phase scene: the Hu & Adams pair force).
 pub fn describe(stages: &[Stage], viscous: Option<&ViscousModel>) -> Vec<String> {
     stages
         .iter()
@@ -104,6 +106,7 @@ pub fn describe(stages: &[Stage], viscous: Option<&ViscousModel>) -> Vec<String>
                 }
                 format!("{} ({})", s.name(), parts.join(", "))
             }
+            (Stage::Corrector { multiphase: true }, _) => format!("{} (hu_adams_2006)", s.name()),
             _ => s.name().to_string(),
         })
         .collect()
@@ -132,10 +135,10 @@ mod tests {
         ("gate_regular.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("gate_submerged.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("hydrostatic.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries"),
-        ("multiphase/landslide.toml", "neighbours_start -> viscous_predictor (implicit, morris, newtonian, herschel_bulkley) -> drift -> neighbours -> wall_rest_density -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
-        ("multiphase/landslide_small.toml", "neighbours_start -> viscous_predictor (implicit, morris, newtonian, herschel_bulkley) -> drift -> neighbours -> wall_rest_density -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
-        ("multiphase/lock_exchange.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian, newtonian) -> drift -> neighbours -> wall_rest_density -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
-        ("multiphase/two_layer_hydrostatic.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian, newtonian) -> drift -> neighbours -> wall_rest_density -> density_and_surface -> projection -> corrector -> boundaries"),
+        ("multiphase/landslide.toml", "neighbours_start -> viscous_predictor (implicit, morris, newtonian, herschel_bulkley) -> drift -> neighbours -> wall_rest_density -> density_and_surface -> projection -> corrector (hu_adams_2006) -> boundaries -> shifting"),
+        ("multiphase/landslide_small.toml", "neighbours_start -> viscous_predictor (implicit, morris, newtonian, herschel_bulkley) -> drift -> neighbours -> wall_rest_density -> density_and_surface -> projection -> corrector (hu_adams_2006) -> boundaries -> shifting"),
+        ("multiphase/lock_exchange.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian, newtonian) -> drift -> neighbours -> wall_rest_density -> density_and_surface -> projection -> corrector (hu_adams_2006) -> boundaries -> shifting"),
+        ("multiphase/two_layer_hydrostatic.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian, newtonian) -> drift -> neighbours -> wall_rest_density -> density_and_surface -> projection -> corrector (hu_adams_2006) -> boundaries"),
         ("poiseuille_hb.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("stability/adaptive_largest.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries"),
         ("stability/gate_no_tailwater.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
@@ -207,5 +210,6 @@ times_s = [0.05]
             regions: scene.fluid.regions.clone(),
         });
         assert!(stages(&two).contains(&Stage::WallRestDensity));
+        assert!(stages(&two).contains(&Stage::Corrector { multiphase: true }));
     }
 }

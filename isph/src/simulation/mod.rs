@@ -390,18 +390,25 @@ impl Simulation {
         Ok(())
     }
 
+    /// Whether `q` lies outside the walls' extent (two kernel supports around the initial
+    /// particles, x unbounded when periodic, no top: a splash may fly), where a particle has
+    /// escaped. Never true for a scene without walls.
+    pub fn outside_domain(&self, q: &Vec2) -> bool {
+        if self.walls.shapes.is_empty() {
+            return false;
+        }
+        let pad = 2.0 * self.kernel.support();
+        let outside_x = self.periodic.is_none() && (q.x < self.domain_lo.x - pad || q.x > self.domain_hi.x + pad);
+        outside_x || q.y < self.domain_lo.y - pad
+    }
+
     /// Rejects a state with a non-finite value or a particle outside the walls' extent.
     fn check_state(&self, r: &[Vec2], v: &[Vec2], stage: &'static str) -> Result<(), SimError> {
         let step = self.steps + 1;
         first_non_finite(v, step, self.time, "velocity", stage)?;
         first_non_finite(r, step, self.time, "position", stage)?;
         if !self.walls.shapes.is_empty() {
-            let pad = 2.0 * self.kernel.support();
-            let outside = |q: &Vec2| {
-                let outside_x =
-                    self.periodic.is_none() && (q.x < self.domain_lo.x - pad || q.x > self.domain_hi.x + pad);
-                outside_x || q.y < self.domain_lo.y - pad
-            };
+            let outside = |q: &Vec2| self.outside_domain(q);
             if let Some(i) = r.iter().position(outside) {
                 let count = r.iter().filter(|q| outside(q)).count();
                 return Err(SimError::Escaped {

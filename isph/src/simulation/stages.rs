@@ -47,7 +47,10 @@ pub enum Stage {
     WallRestDensity,
     DensityAndSurface,
     Projection,
-    Corrector,
+    /// With the pair force of Hu & Adams (2006) for a multi-phase scene, Eq. (22) otherwise.
+    Corrector {
+        multiphase: bool,
+    },
     Boundaries,
     Shifting,
 }
@@ -65,7 +68,7 @@ impl Stage {
             Stage::WallRestDensity => "wall_rest_density",
             Stage::DensityAndSurface => "density_and_surface",
             Stage::Projection => "projection",
-            Stage::Corrector => "corrector",
+            Stage::Corrector { .. } => "corrector",
             Stage::Boundaries => "boundaries",
             Stage::Shifting => "shifting",
         }
@@ -85,7 +88,7 @@ impl Stage {
             }
             Stage::DensityAndSurface => density_and_surface(sim, st),
             Stage::Projection => projection(sim, st),
-            Stage::Corrector => corrector(sim, st),
+            Stage::Corrector { multiphase } => corrector(sim, st, multiphase),
             Stage::Boundaries => boundaries(sim, st),
             Stage::Shifting => shift(sim, st),
         }
@@ -210,8 +213,12 @@ fn projection(sim: &mut Simulation, st: &mut StepState) {
     st.projection = proj;
 }
 
-fn corrector(sim: &mut Simulation, st: &mut StepState) {
-    let a_p = pressure::pressure_acceleration(&sim.particles, &st.nb);
+fn corrector(sim: &mut Simulation, st: &mut StepState, multiphase: bool) {
+    let a_p = if multiphase {
+        pressure::pressure_acceleration_multiphase(&sim.particles, &st.nb)
+    } else {
+        pressure::pressure_acceleration(&sim.particles, &st.nb)
+    };
     sim.particles.pos = std::mem::take(&mut st.pos_t);
     let p = &sim.particles;
     let (dt, vstar) = (st.dt, &st.vstar);
