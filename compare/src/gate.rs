@@ -27,8 +27,10 @@ pub struct ProfileDifference {
     pub rms_m: f64,
     /// Largest |eta_ISPH - eta_VOF| [m].
     pub max_m: f64,
-    /// Grid points of the eta comparison.
+    /// Grid points of the eta comparison (where both have a surface).
     pub points: usize,
+    /// Grid points where at least one of the two has a surface.
+    pub union_points: usize,
     /// Mean symmetric distance of the whole isolines [m] (meaningful where eta is not).
     pub mean_distance_m: f64,
     /// Hausdorff distance of the whole isolines [m].
@@ -79,6 +81,7 @@ pub fn difference(
         rms_m: h.rms_m,
         max_m: h.max_m,
         points: h.points,
+        union_points: h.union_points,
         mean_distance_m: d.map_or(f64::NAN, |d| d.mean_symmetric_m),
         hausdorff_m: d.map_or(f64::NAN, |d| d.hausdorff_m),
         depth_m,

@@ -86,6 +86,8 @@ pub struct HeightDifference {
     pub max_m: f64,
     /// Grid points where both have a surface.
     pub points: usize,
+    /// Grid points where at least one has a surface.
+    pub union_points: usize,
 }
 
 /// RMS and max of eta_a - eta_b on the grid x_min, x_min + step, ..., x_max.
@@ -97,13 +99,18 @@ pub fn height_difference(
     step: f64,
 ) -> HeightDifference {
     let n = ((x_max - x_min) / step).floor() as usize;
-    let (mut sum, mut max, mut count) = (0.0, 0.0f64, 0usize);
+    let (mut sum, mut max, mut count, mut union) = (0.0, 0.0f64, 0usize, 0usize);
     for k in 0..=n {
         let x = x_min + k as f64 * step;
-        if let (Some(ya), Some(yb)) = (elevation(a, x), elevation(b, x)) {
-            sum += (ya - yb).powi(2);
-            max = max.max((ya - yb).abs());
-            count += 1;
+        match (elevation(a, x), elevation(b, x)) {
+            (Some(ya), Some(yb)) => {
+                sum += (ya - yb).powi(2);
+                max = max.max((ya - yb).abs());
+                count += 1;
+                union += 1;
+            }
+            (None, None) => {}
+            _ => union += 1,
         }
     }
     HeightDifference {
@@ -114,6 +121,7 @@ pub fn height_difference(
         },
         max_m: if count == 0 { f64::NAN } else { max },
         points: count,
+        union_points: union,
     }
 }
 

@@ -6,7 +6,8 @@
 //! evaluated from:
 //!
 //! - an ISPH/VOF pair of free surfaces at one time, [`ProfileDifference`] (`gate::difference`):
-//!   [`SURFACE`] (the rows of every VOF comparison), [`SURFACE_RMS`], [`ISOLINE_FRONT_ERROR`];
+//!   [`SURFACE`] (the rows of every VOF comparison), [`SURFACE_RMS`], [`ISOLINE_FRONT_ERROR`],
+//!   [`SURFACE_OVERLAP`];
 //! - an ISPH front against a reference front at one time, [`FrontAt`]: [`FRONT_ERROR`],
 //!   [`FRONT_ERROR_OF_TRAVEL`], [`BOUND_MINUS_FRONT`], [`ISOLINE_FRONT_ERROR_OF_TRAVEL`];
 //! - a water dam-break front point against an experiment, [`FrontError`]:
@@ -15,7 +16,8 @@
 //!   gauge family [`GAUGE_SURFACE_RMS`] and [`LANDSLIDE_SURFACE_RMS`];
 //! - one result's free surface at one time, [`SurfaceAt`] (a functional of a convergence study):
 //!   [`FUNCTIONALS`], and two such surfaces for the error norms [`NORMS`];
-//! - one run's summary: [`MAX_DENSITY_ERROR`].
+//! - one run's summary: [`MAX_DENSITY_ERROR`]; what the CI gate reads of it, [`RunOutcome`]:
+//!   [`RUN_STOPPED`], [`POISSON_NOT_CONVERGED`], [`VISCOUS_NOT_CONVERGED`].
 //!
 //! A new compared quantity is one constant here, added to the list its consumer iterates
 //! ([`SURFACE`], [`LANDSLIDE`], [`FUNCTIONALS`], [`NORMS`]) or named by a CI-gate limit.
@@ -120,6 +122,15 @@ pub const ISOLINE_FRONT_ERROR: PairQuantity = Quantity {
     unit: "m",
     definition: "x_ISPH - x_VOF, x the tip of the 0.5 isoline (one definition for both solvers)",
     eval: |d| d.isph_front_m - d.reference_front_m,
+};
+
+pub const SURFACE_OVERLAP: PairQuantity = Quantity {
+    name: "surface_overlap",
+    unit: "1",
+    definition: "grid points of surface_rms where both surfaces have an elevation / those where \
+                 at least one has: the smaller of the two surfaces' cover of the x range they \
+                 span together within the walls (1: both cover it all)",
+    eval: |d| d.points as f64 / d.union_points as f64,
 };
 
 /// The rows of every ISPH/VOF surface comparison in `errors.csv`, in this order.
@@ -280,6 +291,43 @@ pub const RMS_VS_OWN_FINEST: NormQuantity = Quantity {
 /// its slopes), in this order: against the finest VOF level, against the own finest level.
 pub const NORMS: [NormQuantity; 2] = [RMS_VS_VOF_FINEST, RMS_VS_OWN_FINEST];
 
+/// What a run quantity reads of one run's `summary.json` (`isph::run::Summary`; any other field
+/// is ignored).
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct RunOutcome {
+    pub scene: String,
+    /// "completed", or what stopped the run.
+    pub status: String,
+    /// Steps whose Poisson solve ended above its tolerance.
+    pub poisson_not_converged: u64,
+    /// Steps whose implicit viscous solve ended above its tolerance.
+    pub viscous_not_converged: u64,
+}
+
+/// Evaluated from one run's summary.
+pub type RunQuantity = Quantity<fn(&RunOutcome) -> f64>;
+
+pub const RUN_STOPPED: RunQuantity = Quantity {
+    name: "run_stopped",
+    unit: "1",
+    definition: "1 when the run stopped before its end time (an instability the solver caught: \
+                 summary.json's status other than \"completed\"), else 0",
+    eval: |r| if r.status == "completed" { 0.0 } else { 1.0 },
+};
+pub const POISSON_NOT_CONVERGED: RunQuantity = Quantity {
+    name: "poisson_not_converged",
+    unit: "1",
+    definition: "steps of the run whose Poisson solve stopped above its tolerance (summary.json)",
+    eval: |r| r.poisson_not_converged as f64,
+};
+pub const VISCOUS_NOT_CONVERGED: RunQuantity = Quantity {
+    name: "viscous_not_converged",
+    unit: "1",
+    definition: "steps of the run whose implicit viscous solve stopped above its tolerance \
+                 (summary.json)",
+    eval: |r| r.viscous_not_converged as f64,
+};
+
 pub const MAX_DENSITY_ERROR: Quantity<fn(&Summary) -> f64> = Quantity {
     name: "max_density_error",
     unit: "1",
@@ -308,6 +356,10 @@ mod tests {
         names.push((ISOLINE_FRONT_ERROR.name, ISOLINE_FRONT_ERROR.unit));
         names.push((FRONT_RELATIVE_ERROR_AT_T.name, FRONT_RELATIVE_ERROR_AT_T.unit));
         names.push((MAX_DENSITY_ERROR.name, MAX_DENSITY_ERROR.unit));
+        names.push((SURFACE_OVERLAP.name, SURFACE_OVERLAP.unit));
+        for q in [RUN_STOPPED, POISSON_NOT_CONVERGED, VISCOUS_NOT_CONVERGED] {
+            names.push((q.name, q.unit));
+        }
         let n = names.len();
         let mut sorted = names.clone();
         sorted.sort();
