@@ -10,7 +10,7 @@ use e2e::{assert_sane, data, run_scene};
 /// moves by up to 2.3 mm RMS between 5 and 2.5 mm cells (1.8 mm between 2.5 and 1.25 mm). The mud
 /// without its yield stress differs from this VOF surface by 5.8-8.2 mm at 1.5 dx
 /// (tests/ci_gate.rs), so 5.5 mm is the tightest bound that keeps a third of margin over the
-/// measured worst case; the finer thresholds of the CI gate are in compare::ci_gate.
+/// measured worst case; the finer thresholds of the CI gate are in data/gate_limits.toml.
 #[test]
 fn gates_run_to_the_end_and_follow_the_vof_surface() {
     for (file, bound_mm) in [("gate_submerged.toml", 5.5), ("gate_regular.toml", 5.5)] {

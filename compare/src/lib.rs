@@ -11,7 +11,7 @@
 //! - `reproduce` (the README's main job; `reproduce::report` renders `report.md`), `converge`
 //!   (convergence studies; `converge::report` renders `converge.md` and the figures),
 //!   `stability` (the stability suite), `multiphase` (lock exchange, landslide), `ci_gate` (the
-//!   CI thresholds and their check);
+//!   CI gate: its limits file, its check, `compare gate`'s markdown and JUnit report);
 //! - the cases: `cases` (the validation cases: scene, scales, references), `mud` (paper case
 //!   4a), `gate` (paper case 4b, surface differences);
 //! - readers and helpers: `data` (CSV with `#` provenance lines), `fields` (particles from VTU),
@@ -54,6 +54,9 @@ pub enum CompareError {
     Vof(String),
     #[error("table: {0}")]
     Table(String),
+    /// Bad input to the CI gate: a limits file, a missing reference or result.
+    #[error("CI gate: {0}")]
+    Gate(String),
 }
 
 /// Least-squares line y = a x + b through `points`: (a, b), in centred form; NaN for fewer than

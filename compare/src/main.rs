@@ -1,4 +1,5 @@
-//! The `compare` command: `compare reproduce` runs the paper's validation and writes a report.
+//! The `compare` command: `compare reproduce` runs the paper's validation and writes a report;
+//! `compare gate` is the CI gate (exit 0 pass, 1 a limit breached, 2 bad input).
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -29,6 +30,30 @@ struct VofArgs {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The CI gate: runs the gate scenes at 1.5 times their spacing (default: every scene the
+    /// limits name; or the SCENE files given) or reads results already run (--results), checks
+    /// each against its reference and the limits, prints the table and writes <out>/gate.md and
+    /// <out>/gate.xml (JUnit). Exits 1 if any limit is breached, 2 on bad input.
+    Gate {
+        /// Scene files to run (at 1.5 times their dx, the spacing the shipped limits were
+        /// measured at).
+        scenes: Vec<PathBuf>,
+        /// isph output directories already run, each checked against the scene its
+        /// summary.json names.
+        #[arg(long, num_args = 1..)]
+        results: Vec<PathBuf>,
+        /// The limits file [default: <data>/gate_limits.toml].
+        #[arg(long)]
+        limits: Option<PathBuf>,
+        /// The directory of the references, one <scene name>/ each [default: <data>/reference].
+        #[arg(long)]
+        references: Option<PathBuf>,
+        #[arg(long, default_value = "runs/gate")]
+        out: PathBuf,
+        /// The data directory [default: the repository's data/].
+        #[arg(long)]
+        data: Option<PathBuf>,
+    },
     /// RMS difference of the free-surface elevation of two result directories (isph or
     /// openfoam_cases output) at every surface time both have.
     Profiles {
@@ -113,6 +138,25 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Gate {
+            scenes,
+            results,
+            limits,
+            references,
+            out,
+            data,
+        } => {
+            let data = compare::cases::data_dir(data.as_deref());
+            let opts = compare::ci_gate::Options {
+                scenes,
+                results,
+                limits: limits.unwrap_or_else(|| data.join("gate_limits.toml")),
+                references: references.unwrap_or_else(|| data.join("reference")),
+                data,
+                out,
+            };
+            gate(&opts)
+        }
         Command::Profiles { a, b, step } => match compare::profile::compare_dirs(&a, &b, step) {
             Ok(rows) if rows.is_empty() => {
                 eprintln!(
@@ -232,6 +276,25 @@ fn main() -> ExitCode {
                     ExitCode::FAILURE
                 }
             }
+        }
+    }
+}
+
+/// `compare gate`: prints the table; exit 0 if every row passed, 1 if not, 2 on bad input.
+fn gate(opts: &compare::ci_gate::Options) -> ExitCode {
+    match compare::ci_gate::run(opts) {
+        Ok(r) => {
+            print!("{}", compare::ci_gate::report::markdown(&r.rows));
+            println!("written: {} and {}", r.markdown.display(), r.junit.display());
+            if r.passed() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::FAILURE
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
         }
     }
 }
