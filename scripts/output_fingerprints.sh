@@ -39,6 +39,7 @@ scenes=(
     "stability/power_law_n02.toml:0.1"
     "stability/rigid_column.toml:0.2"
     "stability/shear_thickening_n15.toml:0.1"
+    "stability/water_impact_fallback.toml:0.3"
     "stability/water_les_impact.toml:0.3"
 )
 # every shipped scene must be in the list

@@ -20,9 +20,10 @@ fn every_stability_case_meets_its_criteria() {
         .map(|x| format!("{}: {} ({})", x.case, x.criterion, x.measured))
         .collect();
     assert!(failed.is_empty(), "failed criteria:\n{}", failed.join("\n"));
-    // every case of the issue is there: 8 scenes plus the refused double step
+    // every case is there: 9 scenes (issue 7's eight and issue 20's impact fall-back) plus the
+    // refused double step
     let cases: std::collections::BTreeSet<&str> = r.rows.iter().map(|x| x.case.as_str()).collect();
-    assert_eq!(cases.len(), 9, "{cases:?}");
+    assert_eq!(cases.len(), 10, "{cases:?}");
     assert!(r
         .rows
         .iter()

@@ -206,6 +206,7 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
     power_laws(opts, &mut rows, &mut cases)?;
     mud_stiff_regularisation(opts, &mut rows, &mut cases)?;
     water_les_impact(opts, &mut rows, &mut cases)?;
+    water_impact_fallback(opts, &mut rows, &mut cases)?;
     adaptive_step(opts, &mut rows, &mut cases)?;
     hydrostatic_20s(opts, &mut rows, &mut cases)?;
     gate_no_tailwater(opts, &mut rows, &mut cases)?;
@@ -331,6 +332,38 @@ fn water_les_impact(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cases) -> R
         );
         Ok(())
     })?;
+    Ok(())
+}
+
+/// A dam break's run-up on the far wall falling back onto the flow (issue 20): the case that
+/// stopped the shipped water numerics (no shifting, no density relaxation) at 0.83 s; with its
+/// [shifting] it must run through. The quick run stops at 1.2 s, after the fall-back.
+fn water_impact_fallback(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cases) -> Result<(), CompareError> {
+    let t_end = opts.quick.then_some(1.2);
+    run_case(
+        opts,
+        "water_impact_fallback",
+        t_end,
+        rows,
+        cases,
+        &mut |r, s, _sim, out| {
+            let f = read_front(out)?;
+            let hit = f.iter().find(|&&(_, x)| x >= 4.0 - 0.05).map(|&(t, _)| t);
+            r.add(
+                "front reaches the far wall (x = 4 m)",
+                hit.map_or("never".into(), |t| format!("at t = {t:.3} s")),
+                hit.is_some(),
+            );
+            // a collapsing step is what stopped the run without the remedy: the smallest step of
+            // the run with it was 2.5e-4 s at 5,000 particles; 1e-5 s leaves a factor of 25
+            r.add(
+                "smallest step > 1e-5 s (no collapse at the fall-back)",
+                format!("{:.2e} s", s.min_dt_s),
+                s.min_dt_s > 1e-5,
+            );
+            Ok(())
+        },
+    )?;
     Ok(())
 }
 

@@ -267,6 +267,9 @@ fn real_main() -> Result<(), String> {
                 sim.scene.numerics.t_end_s
             );
             println!("stages of a step: {}", sim.describe_stages().join(" -> "));
+            for w in sim.warnings() {
+                println!("{w}");
+            }
             Ok(())
         }
         Command::Bench {

@@ -129,6 +129,11 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
     if let Some(f) = control.fault {
         sim.inject_fault(f);
     }
+    if !control.quiet && resumed.is_none() {
+        for w in sim.warnings() {
+            eprintln!("{w}");
+        }
+    }
     let t_end = sim.scene.numerics.t_end_s;
     let history_dt = sim.scene.output.history_interval_s.unwrap_or(t_end / 200.0);
     let checkpoint_dt = sim.scene.output.checkpoint_interval_s;

@@ -241,6 +241,27 @@ impl Simulation {
         Ok(sim)
     }
 
+    /// Advice on the scene's numerics, for `isph check` and the start of `isph run`.
+    ///
+    /// A free surface (any at t = 0) with neither particle shifting nor density relaxation: a
+    /// violent impact may collapse the time step (measured on
+    /// data/scenes/stability/water_impact_fallback.toml without its [shifting]: the run stopped at
+    /// 0.83 s when the run-up fell back; with either remedy it ran 1.6 s).
+    pub fn warnings(&self) -> Vec<String> {
+        let mut w = Vec::new();
+        let surface = self.particles.free_surface[..self.particles.n_fluid].iter().any(|&f| f);
+        if surface && self.scene.shifting.is_none() && self.scene.numerics.pressure.density_relaxation == 0.0 {
+            w.push(
+                "warning: a free surface with neither [shifting] nor numerics.pressure.density_relaxation > 0: \
+                 if the flow hits a wall hard (a dam break's run-up falling back), the time step may collapse; \
+                 add [shifting] or numerics.pressure.density_relaxation = 0.1 (both measured to survive, \
+                 data/scenes/stability/water_impact_fallback.toml)"
+                    .to_string(),
+            );
+        }
+        w
+    }
+
     /// The stages of a step, in order.
     pub fn stages(&self) -> &[Stage] {
         &self.stages
