@@ -54,9 +54,12 @@ pub enum CompareError {
     Vof(String),
     #[error("table: {0}")]
     Table(String),
-    /// Bad input to the CI gate: a limits file, a missing reference or result.
+    /// Bad input to the CI gate: a missing reference or result.
     #[error("CI gate: {0}")]
     Gate(String),
+    /// An invalid limits file (`ci_gate::limits`: the gate's limits, reproduce's stated bounds).
+    #[error("limits file {path}: {message}")]
+    Limits { path: String, message: String },
 }
 
 /// Least-squares line y = a x + b through `points`: (a, b), in centred form; NaN for fewer than

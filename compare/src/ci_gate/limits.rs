@@ -3,6 +3,10 @@
 //! the bound with its unit and why it sits there. Read strictly: an unknown key, an unknown
 //! quantity, a unit that is not the quantity's, a limit that is not a finite number >= 0 or an
 //! empty `why` is an error naming the entry and the field.
+//!
+//! The same form and reader serve `compare reproduce`'s stated bounds
+//! (`data/benchmark_bounds.toml`, `reproduce::bounds`): what a file's quantity names may be is
+//! the [`LimitQuantity`] the caller reads them as, [`Gated`] for the gate.
 
 use crate::quantity::{self, FrontQuantity, PairQuantity, RunQuantity};
 use crate::CompareError;
@@ -38,6 +42,43 @@ impl Gated {
             Gated::IsolineFront(q) => q.unit,
             Gated::Run(q) => q.unit,
         }
+    }
+}
+
+/// What the quantity names of a limits file are read as: the quantities its consumer can
+/// evaluate.
+pub trait LimitQuantity: Sized {
+    /// The quantity named `name`, or None when the consumer has no such quantity.
+    fn resolve(name: &str) -> Option<Self>;
+    /// The names `resolve` accepts, for the error of one it does not.
+    fn allowed() -> String;
+    /// Name, as in the result tables.
+    fn name(&self) -> &str;
+    /// Unit: "m", or "1" for a ratio or a count.
+    fn unit(&self) -> &'static str;
+    /// Whether it is a quantity of the whole run (checked without times).
+    fn whole_run(&self) -> bool;
+}
+
+impl LimitQuantity for Gated {
+    fn resolve(name: &str) -> Option<Gated> {
+        GATEABLE.iter().find(|q| q.name() == name).copied()
+    }
+
+    fn allowed() -> String {
+        GATEABLE.iter().map(|q| q.name()).collect::<Vec<_>>().join(", ")
+    }
+
+    fn name(&self) -> &str {
+        Gated::name(self)
+    }
+
+    fn unit(&self) -> &'static str {
+        Gated::unit(self)
+    }
+
+    fn whole_run(&self) -> bool {
+        matches!(self, Gated::Run(_))
     }
 }
 
@@ -84,12 +125,12 @@ impl Bound {
     }
 }
 
-/// One threshold of the gate.
+/// One threshold of the gate (or, read as another [`LimitQuantity`], of another consumer).
 #[derive(Debug, Clone)]
-pub struct Limit {
+pub struct Limit<Q = Gated> {
     /// The scene's `name`.
     pub scene: String,
-    pub quantity: Gated,
+    pub quantity: Q,
     /// The output times it is checked at [s]; empty for a whole-run quantity.
     pub times_s: Vec<f64>,
     pub bound: Bound,
@@ -120,16 +161,19 @@ struct File {
 }
 
 /// The limits of the file at `path`.
-pub fn read(path: &Path) -> Result<Vec<Limit>, CompareError> {
+pub fn read<Q: LimitQuantity>(path: &Path) -> Result<Vec<Limit<Q>>, CompareError> {
     let text = std::fs::read_to_string(path).map_err(|e| CompareError::Read {
         path: path.display().to_string(),
         message: e.to_string(),
     })?;
-    parse(&text).map_err(|e| CompareError::Gate(format!("limits file {}: {e}", path.display())))
+    parse(&text).map_err(|message| CompareError::Limits {
+        path: path.display().to_string(),
+        message,
+    })
 }
 
 /// The limits of a limits file's text; Err names the entry and field.
-pub fn parse(text: &str) -> Result<Vec<Limit>, String> {
+pub fn parse<Q: LimitQuantity>(text: &str) -> Result<Vec<Limit<Q>>, String> {
     let file: File = toml::from_str(text).map_err(|e| e.to_string())?;
     if file.limit.is_empty() {
         return Err("no [[limit]] entry".into());
@@ -138,7 +182,7 @@ pub fn parse(text: &str) -> Result<Vec<Limit>, String> {
 }
 
 /// Checks and converts entry `i` (0-based; named `limit[i]` in errors).
-fn entry(i: usize, e: Entry) -> Result<Limit, String> {
+fn entry<Q: LimitQuantity>(i: usize, e: Entry) -> Result<Limit<Q>, String> {
     let at = format!("limit[{i}] (scene {:?}, quantity {:?})", e.scene, e.quantity);
     let bad = |field: &str, value: &dyn std::fmt::Display, allowed: &str| {
         format!("{at}.{field}: {value} is not allowed; expected {allowed}")
@@ -146,11 +190,7 @@ fn entry(i: usize, e: Entry) -> Result<Limit, String> {
     if e.scene.trim().is_empty() {
         return Err(bad("scene", &"\"\"", "a scene name"));
     }
-    let names: Vec<&str> = GATEABLE.iter().map(|q| q.name()).collect();
-    let q = *GATEABLE
-        .iter()
-        .find(|q| q.name() == e.quantity)
-        .ok_or_else(|| bad("quantity", &format!("{:?}", e.quantity), &names.join(", ")))?;
+    let q = Q::resolve(&e.quantity).ok_or_else(|| bad("quantity", &format!("{:?}", e.quantity), &Q::allowed()))?;
     if e.unit != q.unit() {
         return Err(bad(
             "unit",
@@ -164,9 +204,9 @@ fn entry(i: usize, e: Entry) -> Result<Limit, String> {
     if e.why.trim().is_empty() {
         return Err(bad("why", &"\"\"", "the measurement that justifies the limit"));
     }
-    let times_s = match (q, e.times_s) {
-        (Gated::Run(_), None) => Vec::new(),
-        (Gated::Run(_), Some(_)) => {
+    let times_s = match (q.whole_run(), e.times_s) {
+        (true, None) => Vec::new(),
+        (true, Some(_)) => {
             return Err(bad("times_s", &"given", "no times: a whole-run quantity"));
         }
         (_, None) => return Err(bad("times_s", &"missing", "output times [s]")),
@@ -214,20 +254,20 @@ why = "every solve converges"
 "#;
 
     fn error_of(from: &str, to: &str) -> String {
-        parse(&GOOD.replacen(from, to, 1)).unwrap_err()
+        parse::<Gated>(&GOOD.replacen(from, to, 1)).unwrap_err()
     }
 
     #[test]
     fn the_shipped_file_is_valid() {
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/gate_limits.toml");
-        let limits = read(&p).unwrap();
+        let limits = read::<Gated>(&p).unwrap();
         assert!(limits.len() >= 3);
         assert!(limits.iter().all(|l| !l.why.is_empty()));
     }
 
     #[test]
     fn a_valid_file_reads() {
-        let l = parse(GOOD).unwrap();
+        let l = parse::<Gated>(GOOD).unwrap();
         assert_eq!(l.len(), 2);
         assert_eq!(l[0].quantity.name(), "surface_rms");
         assert_eq!(l[0].times_s, vec![0.12, 0.19]);
@@ -266,6 +306,6 @@ why = "every solve converges"
         assert!(e.contains("why_not"), "an unknown key is refused: {e}");
         let e = error_of("bound = \"at_most\"", "bound = \"below\"");
         assert!(e.contains("below"), "{e}");
-        assert!(parse("").is_err(), "an empty file has no limit");
+        assert!(parse::<Gated>("").is_err(), "an empty file has no limit");
     }
 }
