@@ -20,7 +20,9 @@
 //!   [`RUN_STOPPED`], [`POISSON_NOT_CONVERGED`], [`VISCOUS_NOT_CONVERGED`].
 //!
 //! A new compared quantity is one constant here, added to the list its consumer iterates
-//! ([`SURFACE`], [`LANDSLIDE`], [`FUNCTIONALS`], [`NORMS`]) or named by a CI-gate limit.
+//! ([`SURFACE`], [`LANDSLIDE`], [`FUNCTIONALS`], [`NORMS`]) or named by a CI-gate limit; a new
+//! row of `errors.csv` is also added to [`reported`], the names a stated bound of
+//! `data/benchmark_bounds.toml` may give.
 
 use crate::front::FrontError;
 use crate::gate::{ProfileDifference, PROFILE_STEP_M};
@@ -233,6 +235,34 @@ pub const LANDSLIDE_SURFACE_RMS: Quantity<fn(&SurfaceTime) -> f64> = Quantity {
     eval: |s| s.1,
 };
 
+/// Name and unit of every quantity of `compare reproduce`'s `errors.csv` but the gauge family,
+/// whose names [`reported_unit`] matches by its pattern.
+pub fn reported() -> Vec<(&'static str, &'static str)> {
+    let mut q: Vec<_> = SURFACE.iter().map(|q| (q.name, q.unit)).collect();
+    q.push((ISOLINE_FRONT_ERROR.name, ISOLINE_FRONT_ERROR.unit));
+    for f in [FRONT_ERROR, FRONT_ERROR_OF_TRAVEL, BOUND_MINUS_FRONT] {
+        q.push((f.name, f.unit));
+    }
+    q.push((FRONT_RELATIVE_ERROR_AT_T.name, FRONT_RELATIVE_ERROR_AT_T.unit));
+    q.extend(LANDSLIDE.iter().map(|q| (q.name, q.unit)));
+    q
+}
+
+/// The x of a gauge's name as [`gauge_name`] writes it, e.g. 0.5 of `gauge_x0.5m_surface_rms`.
+pub fn gauge_x(name: &str) -> Option<f64> {
+    let (before, after) = GAUGE_SURFACE_RMS.name.split_once("{x}")?;
+    let x: f64 = name.strip_prefix(before)?.strip_suffix(after)?.parse().ok()?;
+    (x.is_finite() && gauge_name(x) == name).then_some(x)
+}
+
+/// The unit of `name` if it is a quantity of `errors.csv` ([`reported`] or a gauge's).
+pub fn reported_unit(name: &str) -> Option<&'static str> {
+    if gauge_x(name).is_some() {
+        return Some(GAUGE_SURFACE_RMS.unit);
+    }
+    reported().into_iter().find(|q| q.0 == name).map(|q| q.1)
+}
+
 pub const FRONT_M: SurfaceQuantity = Quantity {
     name: "front_m",
     unit: "m",
@@ -381,6 +411,22 @@ mod tests {
         let behind = FrontAt { x_m: 0.9, ..f };
         assert!(((ISOLINE_FRONT_ERROR_OF_TRAVEL.eval)(&behind) - 0.2).abs() < 1e-12);
         assert_eq!(gauge_name(0.5), "gauge_x0.5m_surface_rms");
+        assert_eq!(gauge_x("gauge_x0.5m_surface_rms"), Some(0.5));
+        assert_eq!(gauge_x(&gauge_name(1.0)), Some(1.0));
+        assert_eq!(
+            gauge_x("gauge_x1.0m_surface_rms"),
+            None,
+            "not the name gauge_name writes"
+        );
+        assert_eq!(gauge_x("gauge_xm_surface_rms"), None);
+        assert_eq!(reported_unit("gauge_x3m_surface_rms"), Some("m"));
+        assert_eq!(reported_unit("front_error_of_travel"), Some("1"));
+        assert_eq!(reported_unit("slide_front_rms"), Some("m"));
+        assert_eq!(
+            reported_unit("front_m"),
+            None,
+            "a convergence functional, not in errors.csv"
+        );
         assert_eq!((GAUGE_SURFACE_RMS.eval)(&(0.5, 0.003, 10)), 0.003);
     }
 
