@@ -72,6 +72,20 @@ fn quick_reproduce_writes_report_figures_and_tables() {
     }
     assert_eq!(count("landslide", "surface_rms"), 3);
     assert!(r.errors.iter().all(|e| e.value.is_finite()), "every error is a number");
+    // every row's quantity is one a stated bound can name, in its unit
+    for e in &r.errors {
+        assert_eq!(compare::quantity::reported_unit(&e.quantity), Some(e.unit), "{e:?}");
+    }
+    // the stated bounds on these rows: in the report and bounds.csv; a quick run reaches the
+    // gates' times but not the mud's 0.6 s, which is reported as not computed, never passed
+    use compare::reproduce::bounds::Verdict;
+    assert!(report.contains("## Stated bounds") && report.contains("do not apply to it"));
+    let csv = std::fs::read_to_string(out.join("bounds.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + r.bounds.len());
+    let at = |scene: &'static str, t: f64| r.bounds.iter().filter(move |b| b.scene == scene && b.t == t);
+    assert!(at("gate_regular", 0.19).all(|b| b.verdict != Verdict::NotComputed && b.value.is_finite()));
+    assert!(at("dambreak_mud", 0.6).all(|b| b.verdict == Verdict::NotComputed));
+    assert!(at("dambreak_mud", 0.6).count() >= 4);
     let mut keys: Vec<_> = r
         .errors
         .iter()

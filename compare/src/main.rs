@@ -196,6 +196,8 @@ fn main() -> ExitCode {
             match compare::reproduce::reproduce(&opts) {
                 Ok(r) => {
                     println!("report: {}", r.report.display());
+                    // a benchmark report, not a gate: a bound that no longer holds is said, not failed
+                    println!("{}", compare::reproduce::bounds::summary(&r.bounds));
                     ExitCode::SUCCESS
                 }
                 Err(e) => {

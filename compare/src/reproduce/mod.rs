@@ -1,7 +1,9 @@
 //! `compare reproduce`: runs the validation scenes with `isph`, compares them with every
 //! reference, and writes `report.md` (rendered by `report`) with its figures, `errors.csv` (every
-//! row a quantity of `crate::quantity`) and `front_errors.csv`.
+//! row a quantity of `crate::quantity`), `front_errors.csv` and `bounds.csv` (the bounds the
+//! README and docs state, `data/benchmark_bounds.toml`, evaluated on the errors by `bounds`).
 
+pub mod bounds;
 mod report;
 
 use crate::cases::{data_dir, water_front_cases, FrontCase};
@@ -59,6 +61,8 @@ pub struct Report {
     pub vof_sources: Vec<(String, &'static str)>,
     /// Every row of errors.csv.
     pub errors: Vec<crate::errors::ErrorRow>,
+    /// The stated bounds evaluated on `errors`, every row of bounds.csv.
+    pub bounds: Vec<bounds::BoundRow>,
 }
 
 fn say(opts: &Options, msg: &str) {
@@ -128,6 +132,8 @@ pub struct WaterCase {
 /// Runs everything and writes the report.
 pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     let data = data_dir(opts.data.as_deref());
+    // read before the runs: a bad file is an error now, not after minutes of runs
+    let stated = bounds::read(&data)?;
     let figs = opts.out.join("figures");
     let mut figures = Vec::new();
     let mut summaries = Vec::new();
@@ -206,6 +212,8 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         .map(|(scene, e)| ErrorRow::of(scene, &e.reference, e.t_nondim, &quantity::FRONT_RELATIVE_ERROR_AT_T, e));
     let errors: Vec<_> = water_rows.chain(errors).collect();
     crate::errors::write_csv(&opts.out.join("errors.csv"), &errors)?;
+    let bound_rows = bounds::evaluate(&stated, &errors);
+    bounds::write_csv(&opts.out.join("bounds.csv"), &bound_rows)?;
     let md = report::markdown(&report::Contents {
         quick: opts.quick,
         version: env!("CARGO_PKG_VERSION"),
@@ -215,6 +223,7 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         vof_sources: &vof_sources,
         summaries: &summaries,
         error_rows: errors.len(),
+        bounds: &bound_rows,
     });
     let report = opts.out.join("report.md");
     isph::output::write_atomic(&report, md.as_bytes())?;
@@ -228,6 +237,7 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         profile_differences,
         vof_sources,
         errors,
+        bounds: bound_rows,
     })
 }
 

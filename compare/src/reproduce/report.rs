@@ -1,5 +1,6 @@
 //! The markdown of `report.md`, rendered from the plain results of `compare reproduce`.
 
+use super::bounds::{self, BoundRow};
 use super::{HydrostaticCheck, WaterCase};
 use isph::run::Summary;
 use std::fmt::Write as _;
@@ -19,6 +20,8 @@ pub struct Contents<'a> {
     pub summaries: &'a [Summary],
     /// Rows of errors.csv.
     pub error_rows: usize,
+    /// The stated bounds evaluated on errors.csv (bounds.csv).
+    pub bounds: &'a [BoundRow],
 }
 
 /// The whole report.
@@ -50,6 +53,7 @@ pub fn markdown(c: &Contents) -> String {
             .join(", ")
     )
     .unwrap();
+    md.push_str(&stated_bounds(c.bounds, c.quick));
     md.push_str(&demand(c.summaries));
     writeln!(
         md,
@@ -123,6 +127,44 @@ fn water(w: &WaterCase) -> String {
         .unwrap();
     }
     writeln!(md).unwrap();
+    md
+}
+
+/// The bounds the README and docs state, against this run's errors.
+fn stated_bounds(rows: &[BoundRow], quick: bool) -> String {
+    let mut md = String::new();
+    writeln!(md, "## Stated bounds\n").unwrap();
+    writeln!(
+        md,
+        "The bounds the README and docs state for the full-scale landslide, gate and mud results (`data/{}`), evaluated on this run's `errors.csv`; also in `bounds.csv`. A benchmark, not a gate: a bound that no longer holds does not fail the run; it says which statement of the documents today's results no longer bear out.{}\n",
+        bounds::FILE,
+        if quick {
+            " This is a --quick run (coarse, short): the bounds are stated for the full-scale runs and do not apply to it."
+        } else {
+            ""
+        }
+    )
+    .unwrap();
+    writeln!(
+        md,
+        "| scene | quantity | t | measured | stated bound | source | verdict |\n|---|---|---:|---:|---:|---|---|"
+    )
+    .unwrap();
+    for r in rows {
+        writeln!(
+            md,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            r.scene,
+            r.quantity,
+            r.t,
+            bounds::measured(r),
+            bounds::stated(r),
+            r.source.replace('|', "\\|"),
+            r.verdict.label()
+        )
+        .unwrap();
+    }
+    writeln!(md, "\n{}.\n", bounds::summary(rows)).unwrap();
     md
 }
 
