@@ -8,7 +8,8 @@
 //! - `gci`: observed order, Richardson extrapolation and GCI (Celik et al. 2008), pure maths;
 //! - `table`: result tables as polars DataFrames, written to and read back from CSV;
 //! - `errors`: the report's error table (`errors.csv`);
-//! - `reproduce` (the README's main job; `reproduce::report` renders `report.md`), `converge`
+//! - `reproduce` (the README's main job; `reproduce::report` renders `report.md`,
+//!   `reproduce::bounds` checks the README's and docs' stated bounds on its errors), `converge`
 //!   (convergence studies; `converge::report` renders `converge.md` and the figures),
 //!   `stability` (the stability suite), `multiphase` (lock exchange, landslide), `ci_gate` (the
 //!   CI gate: its limits file, its check, `compare gate`'s markdown and JUnit report);
