@@ -8,7 +8,8 @@
 //! - `gci`: observed order, Richardson extrapolation and GCI (Celik et al. 2008), pure maths;
 //! - `table`: result tables as polars DataFrames, written to and read back from CSV;
 //! - `errors`: the report's error table (`errors.csv`);
-//! - `reproduce` (the README's main job; `reproduce::report` renders `report.md`), `converge`
+//! - `reproduce` (the README's main job; `reproduce::report` renders `report.md`,
+//!   `reproduce::bounds` checks the README's and docs' stated bounds on its errors), `converge`
 //!   (convergence studies; `converge::report` renders `converge.md` and the figures),
 //!   `stability` (the stability suite), `multiphase` (lock exchange, landslide), `ci_gate` (the
 //!   CI gate: its limits file, its check, `compare gate`'s markdown and JUnit report);
@@ -54,9 +55,12 @@ pub enum CompareError {
     Vof(String),
     #[error("table: {0}")]
     Table(String),
-    /// Bad input to the CI gate: a limits file, a missing reference or result.
+    /// Bad input to the CI gate: a missing reference or result.
     #[error("CI gate: {0}")]
     Gate(String),
+    /// An invalid limits file (`ci_gate::limits`: the gate's limits, reproduce's stated bounds).
+    #[error("limits file {path}: {message}")]
+    Limits { path: String, message: String },
 }
 
 /// Least-squares line y = a x + b through `points`: (a, b), in centred form; NaN for fewer than
