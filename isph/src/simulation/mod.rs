@@ -81,7 +81,13 @@ pub struct StageTimes(pub BTreeMap<String, f64>);
 impl StageTimes {
     /// Adds `seconds` to `name`.
     pub fn add(&mut self, name: &str, seconds: f64) {
-        *self.0.entry(name.to_string()).or_insert(0.0) += seconds;
+        // called for every stage of every step: allocate the name only the first time
+        match self.0.get_mut(name) {
+            Some(s) => *s += seconds,
+            None => {
+                self.0.insert(name.to_string(), seconds);
+            }
+        }
     }
 
     /// Seconds of `name` [s]; 0 for a stage the scene does not have.
