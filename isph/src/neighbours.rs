@@ -16,9 +16,6 @@ use rayon::prelude::*;
 
 const CHUNK: usize = 512;
 
-/// One chunk's rows: counts, j, r_ij, W, (dW/dr)/r.
-type ChunkRows = (Vec<usize>, Vec<u32>, Vec<Vec2>, Vec<f64>, Vec<f64>);
-
 /// Neighbour lists in compressed-row form.
 #[derive(Debug, Clone, Default)]
 pub struct Neighbours {
@@ -187,6 +184,41 @@ impl Grid {
         (ix, iy)
     }
 
+    /// The runs of `sorted` that hold the 3 x 3 cells around cell (ix, iy), row by row and,
+    /// within a row, cell by cell from left to right (the order of the lists). A row's cells are
+    /// consecutive in `sorted` except where a periodic row wraps, which splits it.
+    fn block_runs(&self, ix: usize, iy: usize, runs: &mut Vec<std::ops::Range<usize>>) {
+        runs.clear();
+        for dy in -1i64..=1 {
+            let cy = iy as i64 + dy;
+            if cy < 0 || cy >= self.ny as i64 {
+                continue;
+            }
+            let row = cy as usize * self.nx;
+            if self.periodic {
+                if self.nx < 3 {
+                    // fewer than 3 columns: every cell of the row once
+                    runs.push(self.cell_start[row]..self.cell_start[row + self.nx]);
+                    continue;
+                }
+                for dxc in -1i64..=1 {
+                    let cx = (ix as i64 + dxc).rem_euclid(self.nx as i64) as usize;
+                    let a = self.cell_start[row + cx];
+                    let b = self.cell_start[row + cx + 1];
+                    // extend the previous run when this cell follows it in memory
+                    match runs.last_mut() {
+                        Some(last) if last.end == a && dxc > -1 => last.end = b,
+                        _ => runs.push(a..b),
+                    }
+                }
+            } else {
+                let lo = ix.saturating_sub(1);
+                let hi = (ix + 1).min(self.nx - 1);
+                runs.push(self.cell_start[row + lo]..self.cell_start[row + hi + 1]);
+            }
+        }
+    }
+
     #[inline]
     fn cell_of(&self, p: Vec2) -> usize {
         let (ix, iy) = self.coords(p);
@@ -212,94 +244,141 @@ pub fn build_with_skin(
 ) -> Neighbours {
     let support = kernel.support() + skin;
     let grid = Grid::new(pos, support, periodic);
-    let r2max = support * support;
     let n = pos.len();
-    let chunks: Vec<ChunkRows> = (0..n.div_ceil(CHUNK))
-        .into_par_iter()
-        .map(|c| {
-            let range = c * CHUNK..((c + 1) * CHUNK).min(n);
-            let mut counts = Vec::with_capacity(range.len());
-            let cap = range.len() * 24;
-            let (mut js, mut rs, mut ws, mut fs) = (
-                Vec::with_capacity(cap),
-                Vec::with_capacity(cap),
-                Vec::with_capacity(cap),
-                Vec::with_capacity(cap),
-            );
-            let mut cand: Vec<u32> = Vec::with_capacity(64);
-            for i in range {
-                let before = js.len();
-                let pi = pos[i];
-                let (ix, iy) = grid.coords(pi);
-                cand.clear();
-                for dy in -1i64..=1 {
-                    let cy = iy as i64 + dy;
-                    if cy < 0 || cy >= grid.ny as i64 {
-                        continue;
-                    }
-                    for dxc in -1i64..=1 {
-                        let mut cx = ix as i64 + dxc;
-                        if grid.periodic {
-                            cx = cx.rem_euclid(grid.nx as i64);
-                        } else if cx < 0 || cx >= grid.nx as i64 {
-                            continue;
-                        }
-                        let cell = cy as usize * grid.nx + cx as usize;
-                        cand.extend_from_slice(&grid.sorted[grid.cell_start[cell]..grid.cell_start[cell + 1]]);
-                    }
-                }
-                // a periodic grid of fewer than 3 cells visits a cell twice
-                if grid.periodic && grid.nx < 3 {
-                    cand.sort_unstable();
-                    cand.dedup();
-                }
-                let fluid_i = i < n_fluid;
-                for &j in &cand {
-                    let j = j as usize;
-                    if j == i || (!fluid_i && j >= n_fluid) {
-                        continue;
-                    }
-                    let mut d = pi - pos[j];
-                    if let Some(p) = periodic {
-                        d.x = p.image(d.x);
-                    }
-                    let r2 = d.norm_squared();
-                    if r2 < r2max {
-                        let r = r2.sqrt();
-                        js.push(j as u32);
-                        rs.push(d);
-                        ws.push(kernel.w(r));
-                        fs.push(kernel.dw_over_r(r));
-                    }
-                }
-                counts.push(js.len() - before);
-            }
-            (counts, js, rs, ws, fs)
+    let search = Search {
+        // positions in cell order: the cells of one row of the 3 x 3 block are consecutive, so
+        // a particle scans three contiguous runs of this array
+        sorted_pos: grid.sorted.iter().map(|&k| pos[k as usize]).collect(),
+        grid,
+        pos,
+        n_fluid,
+        periodic,
+        r2max: support * support,
+    };
+    // two passes over fixed chunks of particles: count each row, then fill the rows in place,
+    // so the lists are written once, in order, for any number of threads
+    let chunks: Vec<std::ops::Range<usize>> = (0..n.div_ceil(CHUNK))
+        .map(|c| c * CHUNK..((c + 1) * CHUNK).min(n))
+        .collect();
+    let counts: Vec<Vec<usize>> = chunks
+        .par_iter()
+        .map(|range| {
+            let mut scratch = Scratch::default();
+            range
+                .clone()
+                .map(|i| {
+                    let mut c = 0;
+                    search.for_each(i, &mut scratch, |_, _, _| c += 1);
+                    c
+                })
+                .collect()
         })
         .collect();
-    let total: usize = chunks.iter().map(|c| c.1.len()).sum();
-    let mut out = Neighbours {
-        start: Vec::with_capacity(n + 1),
-        j: Vec::with_capacity(total),
-        rij: Vec::with_capacity(total),
-        w: Vec::with_capacity(total),
-        f: Vec::with_capacity(total),
-        i: Vec::with_capacity(total),
-    };
-    out.start.push(0);
-    for (counts, js, rs, ws, fs) in chunks {
-        for c in counts {
-            let last = *out.start.last().unwrap();
-            let row = out.start.len() - 1;
-            out.i.extend(std::iter::repeat_n(row as u32, c));
-            out.start.push(last + c);
-        }
-        out.j.extend(js);
-        out.rij.extend(rs);
-        out.w.extend(ws);
-        out.f.extend(fs);
+    let mut start = Vec::with_capacity(n + 1);
+    start.push(0);
+    for c in counts.iter().flatten() {
+        start.push(start.last().unwrap() + c);
     }
+    let total = start[n];
+    let mut out = Neighbours {
+        j: vec![0; total],
+        rij: vec![Vec2::zeros(); total],
+        w: vec![0.0; total],
+        f: vec![0.0; total],
+        i: vec![0; total],
+        start,
+    };
+    // each chunk's pairs are one contiguous slice of every array
+    let mut parts = Vec::with_capacity(chunks.len());
+    {
+        let (mut j, mut rij, mut w, mut f, mut ii) = (
+            &mut out.j[..],
+            &mut out.rij[..],
+            &mut out.w[..],
+            &mut out.f[..],
+            &mut out.i[..],
+        );
+        for range in &chunks {
+            let len = out.start[range.end] - out.start[range.start];
+            let (j0, j1) = j.split_at_mut(len);
+            let (r0, r1) = rij.split_at_mut(len);
+            let (w0, w1) = w.split_at_mut(len);
+            let (f0, f1) = f.split_at_mut(len);
+            let (i0, i1) = ii.split_at_mut(len);
+            parts.push((range.clone(), j0, r0, w0, f0, i0));
+            (j, rij, w, f, ii) = (j1, r1, w1, f1, i1);
+        }
+    }
+    parts.into_par_iter().for_each(|(range, js, rs, ws, fs, is)| {
+        let mut scratch = Scratch::default();
+        let mut q = 0;
+        for i in range {
+            search.for_each(i, &mut scratch, |j, d, r2| {
+                let r = r2.sqrt();
+                js[q] = j as u32;
+                rs[q] = d;
+                ws[q] = kernel.w(r);
+                fs[q] = kernel.dw_over_r(r);
+                is[q] = i as u32;
+                q += 1;
+            });
+        }
+    });
     out
+}
+
+/// The cell grid and what a particle's scan of it needs.
+struct Search<'a> {
+    grid: Grid,
+    sorted_pos: Vec<Vec2>,
+    pos: &'a [Vec2],
+    n_fluid: usize,
+    periodic: Option<PeriodicX>,
+    r2max: f64,
+}
+
+/// Per-thread buffers of a scan.
+#[derive(Default)]
+struct Scratch {
+    runs: Vec<std::ops::Range<usize>>,
+    by_index: Vec<usize>,
+}
+
+impl Search<'_> {
+    /// Calls `pair(j, r_ij, r_ij^2)` for every neighbour j of particle i within the search
+    /// radius, in list order: cell by cell, and within a cell in particle order.
+    #[inline]
+    fn for_each(&self, i: usize, s: &mut Scratch, mut pair: impl FnMut(usize, Vec2, f64)) {
+        let grid = &self.grid;
+        let pi = self.pos[i];
+        let (ix, iy) = grid.coords(pi);
+        grid.block_runs(ix, iy, &mut s.runs);
+        if grid.periodic && grid.nx < 3 {
+            // a periodic grid of fewer than 3 columns: whole rows, in particle order
+            s.by_index.clear();
+            s.by_index.extend(s.runs.iter().flat_map(|r| r.clone()));
+            s.by_index.sort_unstable_by_key(|&k| grid.sorted[k]);
+            s.runs.clear();
+            s.runs.extend(s.by_index.iter().map(|&k| k..k + 1));
+        }
+        let fluid_i = i < self.n_fluid;
+        for run in &s.runs {
+            for k in run.clone() {
+                let j = grid.sorted[k] as usize;
+                if j == i || (!fluid_i && j >= self.n_fluid) {
+                    continue;
+                }
+                let mut d = pi - self.sorted_pos[k];
+                if let Some(p) = self.periodic {
+                    d.x = p.image(d.x);
+                }
+                let r2 = d.norm_squared();
+                if r2 < self.r2max {
+                    pair(j, d, r2);
+                }
+            }
+        }
+    }
 }
 
 /// Recomputes the pair data of a Verlet list for new positions (same pairs).
