@@ -132,20 +132,36 @@ fn cell_centres_match_the_layout(
 }
 
 /// The regular-jump gate at 5 mm cells through interFoam, sampled, against the committed coarse
-/// reference (data/reference/gate_regular/coarse_5mm, written by the same command).
+/// reference (data/reference/gate_regular/coarse_5mm, written by the same command), with the
+/// viscosity model that reference was made with (its summary.json): like with like, so that a
+/// change of the case or of the sampling shows. The two models differ by more than the bound
+/// here (measured: 0.05 / 0.75 / 0.32 mm RMS at 0.05 / 0.12 / 0.19 s between the table and the
+/// cap).
 #[test]
 fn coarse_gate_runs_through_interfoam_like_its_committed_reference() {
     if !openfoam_available("coarse_gate_runs_through_interfoam_like_its_committed_reference") {
         return;
     }
+    let reference = data().join("reference").join("gate_regular").join("coarse_5mm");
+    let summary = std::fs::read_to_string(reference.join("summary.json")).unwrap();
+    let key = "\"viscosity_model\": \"";
+    let from = summary.find(key).expect("summary.json names the viscosity model") + key.len();
+    let model = &summary[from..from + summary[from..].find('"').unwrap()];
+    let mut gate = scene("gate_regular.toml");
+    gate.vof.as_mut().unwrap().viscosity_model = if model.starts_with("strainRateFunction") {
+        isph::scene::VofViscosity::Table
+    } else {
+        assert_eq!(model, "HerschelBulkley");
+        isph::scene::VofViscosity::OpenfoamCap
+    };
     let out = scratch("ofrun-gate");
-    let s = openfoam_cases::run::run(&scene("gate_regular.toml"), &out, 0.005, 1).unwrap();
+    let s = openfoam_cases::run::run(&gate, &out, 0.005, 1).unwrap();
     assert_eq!(s.status, "completed");
+    assert_eq!(s.viscosity_model, model, "the reference's model");
     assert!(s.openfoam_version.contains("1912"), "{}", s.openfoam_version);
     for f in ["log.blockMesh", "log.checkMesh", "log.interFoam"] {
         assert!(out.join("case").join(f).is_file(), "{f} kept");
     }
-    let reference = data().join("reference").join("gate_regular").join("coarse_5mm");
     for t in [0.05, 0.12, 0.19] {
         let a = compare::profile::read_surface(&out, t).unwrap();
         let b = compare::profile::read_surface(&reference, t).unwrap();
@@ -214,13 +230,21 @@ fn unsupported_geometry_names_the_wall() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("walls[1]") && e.contains("vertical plate"), "{e}");
-    // a shear-thickening law has no viscosity cap for OpenFOAM: refused, not made inviscid
+    // a shear-thickening law has no viscosity cap for OpenFOAM's powerLaw: refused, not made
+    // inviscid; the default table holds it as it is
     let mut thick = Scene::from_toml_str(&text).unwrap();
     thick.fluid.rheology = isph::scene::Rheology::PowerLaw {
         consistency_pa_sn: 0.07,
         index: 1.5,
         regularisation: isph::scene::default_regularisation(),
     };
+    let info = write_case(&thick, 0.0025, &scratch("ofcase-thick"), 1).unwrap();
+    assert!(
+        info.viscosity_model.starts_with("strainRateFunction"),
+        "{}",
+        info.viscosity_model
+    );
+    thick.vof.as_mut().unwrap().viscosity_model = isph::scene::VofViscosity::OpenfoamCap;
     let e = write_case(&thick, 0.0025, &scratch("ofcase-thick"), 1)
         .unwrap_err()
         .to_string();

@@ -4,8 +4,23 @@
 use crate::config::{in_range, interval, invalid, SceneError};
 use serde::{Deserialize, Serialize};
 
+/// How `openfoam_cases` writes a liquid's viscosity into transportProperties.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VofViscosity {
+    /// The scene's own regularised law (Papanastasiou, bi-viscosity or cap; power law) as a table
+    /// nu(strain rate) through OpenFOAM's `strainRateFunction`, within 1 % of the law from 1e-3
+    /// to 1e3 1/s: both solvers see one law.
+    #[default]
+    Table,
+    /// OpenFOAM's own `HerschelBulkley` / `powerLaw`, capped at the law's rest viscosity (nu0,
+    /// nuMax): the usual OpenFOAM set-up, kept for comparison. It differs from a Papanastasiou
+    /// law between about 0.1/m and 10/m, where the cap has a kink and Papanastasiou is smooth.
+    OpenfoamCap,
+}
+
 /// Settings of the interFoam case `openfoam_cases` generates from a scene: the mesh, the second
-/// phase (air) and the time-step control. The fluid, walls, gravity, end and output times come
+/// phase (air), the liquids' viscosity model and the time-step control. The fluid, walls, gravity, end and output times come
 /// from the rest of the scene, so both solvers answer the same question.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -29,6 +44,10 @@ pub struct VofReference {
     /// contact lines of the walls (measured; 2.5 mm cells run at 1e-3).
     #[serde(default = "default_vof_max_dt")]
     pub max_dt_s: f64,
+    /// How the liquids' viscosity is written: "table" (default, the scene's own law) or
+    /// "openfoam_cap" (OpenFOAM's HerschelBulkley / powerLaw with a cap at the rest viscosity).
+    #[serde(default)]
+    pub viscosity_model: VofViscosity,
     /// Interval at which alpha is written for the front history [s]; default
     /// `output.history_interval_s`, else t_end / 20.
     #[serde(default)]
@@ -70,5 +89,41 @@ impl VofReference {
             interval("vof.history_interval_s", h, t_end_s)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+    use std::path::Path;
+
+    fn gate_text() -> String {
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/gate_regular.toml")).unwrap()
+    }
+
+    #[test]
+    fn viscosity_model_defaults_to_the_table_and_parses_the_cap() {
+        let text = gate_text();
+        let s = Scene::from_toml_str(&text).unwrap();
+        assert_eq!(s.vof.unwrap().viscosity_model, VofViscosity::Table);
+        let cap = text.replace("cell_m = 0.0025", "cell_m = 0.0025\nviscosity_model = \"openfoam_cap\"");
+        let s = Scene::from_toml_str(&cap).unwrap();
+        assert_eq!(s.vof.as_ref().unwrap().viscosity_model, VofViscosity::OpenfoamCap);
+        // written back as the scene file says it
+        let again = Scene::from_toml_str(&toml::to_string(&s).unwrap()).unwrap();
+        assert_eq!(again.vof.unwrap().viscosity_model, VofViscosity::OpenfoamCap);
+    }
+
+    #[test]
+    fn a_bad_viscosity_model_names_the_field_the_value_and_the_choices() {
+        let bad = gate_text().replace(
+            "cell_m = 0.0025",
+            "cell_m = 0.0025\nviscosity_model = \"herschel_bulkley\"",
+        );
+        let e = Scene::from_toml_str(&bad).unwrap_err().to_string();
+        for word in ["viscosity_model", "herschel_bulkley", "`table`", "`openfoam_cap`"] {
+            assert!(e.contains(word), "{word} missing from: {e}");
+        }
     }
 }

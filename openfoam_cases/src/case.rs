@@ -8,10 +8,11 @@
 //! represented by a partly filled cell instead of being rounded to a face.
 
 use crate::layout::Layout;
+use crate::viscosity;
 use crate::CaseError;
 use isph::geometry::Vec2;
 use isph::rheology::Law;
-use isph::scene::{Material, Region, Scene};
+use isph::scene::{Material, Region, Scene, VofViscosity};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -28,10 +29,12 @@ pub struct CaseInfo {
     pub cell_m: f64,
     /// interFoam's writeInterval [s]: a common divisor of the output times and the history interval.
     pub write_interval_s: f64,
-    /// The viscosity model of each liquid, as written to transportProperties.
+    /// The viscosity model of each liquid, as written to transportProperties (for a table, the
+    /// scene's law it holds).
     pub viscosity_model: String,
-    /// Kinematic viscosity cap nu0 of a yield-stress or shear-thinning law [m^2/s] (the
-    /// largest, with several phases).
+    /// Kinematic viscosity at rest nu0 of a non-Newtonian law as written [m^2/s]: the table's
+    /// value at strain rate 0, or the cap nu0 / nuMax of `openfoam_cap` (the largest, with
+    /// several phases; None if all are Newtonian).
     pub nu0_m2_s: Option<f64>,
 }
 
@@ -58,7 +61,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
     let mut blocks = String::new();
     let (mut models, mut nu0) = (Vec::new(), None::<f64>);
     for ph in &phases {
-        let (model, block, cap) = transport(ph)?;
+        let (model, block, cap) = transport(ph, vof.viscosity_model)?;
         blocks.push_str(&block);
         blocks.push('\n');
         models.push(if phases.len() > 1 {
@@ -289,34 +292,48 @@ pub fn solver_name(scene: &Scene) -> &'static str {
     }
 }
 
-/// A liquid's block of transportProperties: (model name, text, nu0).
-fn transport(ph: &VofPhase) -> Result<(String, String, Option<f64>), CaseError> {
+/// A liquid's block of transportProperties: (model name, text, kinematic viscosity at rest).
+fn transport(ph: &VofPhase, mode: VofViscosity) -> Result<(String, String, Option<f64>), CaseError> {
     let rho = ph.material.density_kg_m3;
     let law = ph.material.rheology.law().ok_or_else(|| CaseError::Unsupported {
         field: format!("{}.rheology", ph.field),
         why: "an inviscid fluid has no VOF counterpart here; give it a viscosity".into(),
     })?;
     let rest = law.rest_viscosity();
-    if !matches!(law, Law::Newtonian { .. }) && (rest.is_nan() || rest <= 0.0) {
-        // OpenFOAM's laws are capped at nu0 / nuMax, set at the rest viscosity: zero for a
-        // shear-thickening law without yield stress would make the mud inviscid
-        return Err(CaseError::Unsupported {
-            field: format!("{}.rheology", ph.field),
-            why: "a law whose viscosity at rest is 0 (shear-thickening, index > 1, without a yield \
-                  stress) has no cap to give OpenFOAM's nu0 / nuMax"
-                .into(),
-        });
-    }
     let mut s = format!("{}\n{{\n", ph.name);
-    let out = match law {
-        Law::Newtonian { mu_pa_s } => {
+    let out = match (law, mode) {
+        (Law::Newtonian { mu_pa_s }, _) => {
             let _ = write!(s, "    transportModel Newtonian;\n    nu {:e};\n", mu_pa_s / rho);
             ("Newtonian".to_string(), None)
         }
+        // the scene's own law, regularisation included (viscosity.rs)
+        (_, VofViscosity::Table) => {
+            let table = viscosity::law_table(&law, rho);
+            s.push_str(&viscosity::strain_rate_function(&table));
+            (
+                format!(
+                    "strainRateFunction: {}-point table of {}",
+                    table.len(),
+                    viscosity::describe(&law)
+                ),
+                Some(table[0].1),
+            )
+        }
+        (_, VofViscosity::OpenfoamCap) if rest.is_nan() || rest <= 0.0 => {
+            // OpenFOAM's laws are capped at nu0 / nuMax, set at the rest viscosity: zero for a
+            // shear-thickening law without yield stress would make the mud inviscid
+            return Err(CaseError::Unsupported {
+                field: format!("{}.rheology", ph.field),
+                why: "a law whose viscosity at rest is 0 (shear-thickening, index > 1, without a yield \
+                      stress) has no cap to give OpenFOAM's nu0 / nuMax; use vof.viscosity_model = \
+                      \"table\""
+                    .into(),
+            });
+        }
         // nu = min(nu0, (tau0 + k sr^n) / sr) in OpenFOAM: a cap, set at the rest viscosity
         // of the scene's regularised law (Papanastasiou: tau_B m + K m^(1-n)), divided by rho
-        Law::HerschelBulkley { tau_b, k, n, .. } => {
-            let nu0 = law.rest_viscosity() / rho;
+        (Law::HerschelBulkley { tau_b, k, n, .. }, VofViscosity::OpenfoamCap) => {
+            let nu0 = rest / rho;
             let _ = write!(
                 s,
                 "    transportModel HerschelBulkley;\n    HerschelBulkleyCoeffs\n    {{\n        \
@@ -329,8 +346,8 @@ fn transport(ph: &VofPhase) -> Result<(String, String, Option<f64>), CaseError> 
             ("HerschelBulkley".to_string(), Some(nu0))
         }
         // nu = max(nuMin, min(nuMax, k sr^(n-1)))
-        Law::PowerLaw { k, n, .. } => {
-            let nu_max = law.rest_viscosity() / rho;
+        (Law::PowerLaw { k, n, .. }, VofViscosity::OpenfoamCap) => {
+            let nu_max = rest / rho;
             let _ = write!(
                 s,
                 "    transportModel powerLaw;\n    powerLawCoeffs\n    {{\n        k {:e};\n        \
@@ -621,4 +638,74 @@ fn alpha_file(name: &str, fractions: &[f64], inflow: f64) -> String {
         &list,
         &bc,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mud() -> Scene {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/dambreak_mud.toml");
+        Scene::from_file(&p).unwrap()
+    }
+
+    fn block(scene: &Scene, mode: VofViscosity) -> (String, String, Option<f64>) {
+        let phases = vof_phases(scene).unwrap();
+        transport(&phases[0], mode).unwrap()
+    }
+
+    #[test]
+    fn the_mud_gets_its_own_law_as_a_table_by_default() {
+        let s = mud();
+        assert_eq!(s.vof.as_ref().unwrap().viscosity_model, VofViscosity::Table);
+        let (model, text, nu0) = block(&s, VofViscosity::Table);
+        assert_eq!(
+            model,
+            "strainRateFunction: 302-point table of herschel_bulkley tau_B = 25 Pa, K = 0.07 Pa s^n, \
+             n = 0.5, papanastasiou m = 100 s"
+        );
+        assert!(
+            text.starts_with("mud\n{\n") && text.ends_with("    rho 1200;\n}\n"),
+            "{text}"
+        );
+        assert!(text.contains("transportModel strainRateFunction;") && !text.contains("HerschelBulkley"));
+        // the Papanastasiou plateau over rho, as the cap below
+        assert_eq!(nu0, Some((25.0 * 100.0 + 0.07 * 10.0) / 1200.0));
+    }
+
+    #[test]
+    fn openfoam_cap_writes_herschel_bulkley_capped_at_the_rest_viscosity() {
+        let (model, text, nu0) = block(&mud(), VofViscosity::OpenfoamCap);
+        assert_eq!(model, "HerschelBulkley");
+        assert_eq!(nu0, Some(2.0839166666666666));
+        assert!(
+            text.contains(
+                "    transportModel HerschelBulkley;\n    HerschelBulkleyCoeffs\n    {\n        \
+                 tau0 2.0833333333333332e-2;\n        k 5.833333333333334e-5;\n        n 0.5;\n        \
+                 nu0 2.0839166666666666e0;\n    }\n"
+            ),
+            "{text}"
+        );
+        // a shear-thickening law has no cap to give; the table holds it (nu = 0 at rest)
+        let mut thick = mud();
+        thick.fluid.rheology = isph::scene::Rheology::PowerLaw {
+            consistency_pa_sn: 0.07,
+            index: 1.5,
+            regularisation: isph::scene::default_regularisation(),
+        };
+        let phases = vof_phases(&thick).unwrap();
+        let e = transport(&phases[0], VofViscosity::OpenfoamCap)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("fluid.rheology") && e.contains("at rest is 0") && e.contains("table"),
+            "{e}"
+        );
+        let (model, _, nu0) = transport(&phases[0], VofViscosity::Table).unwrap();
+        assert!(
+            model.starts_with("strainRateFunction") && model.contains("power_law"),
+            "{model}"
+        );
+        assert_eq!(nu0, Some(0.0));
+    }
 }

@@ -4,6 +4,8 @@
 //!
 //! - [`layout`]: the 2-D multi-block mesh of a scene (tank, plates, a staircase bed);
 //! - [`case`]: the case dictionaries (OpenFOAM 1912, Debian's `openfoam` package);
+//! - [`viscosity`]: the liquids' laws in transportProperties (the scene's own law as a
+//!   `strainRateFunction` table, or OpenFOAM's capped HerschelBulkley / powerLaw);
 //! - [`run`]: blockMesh (topoSet and subsetMesh for a staircase), checkMesh, the solver (serial
 //!   or decomposePar + mpirun), logs;
 //! - [`sample`]: the alpha = 0.5 isolines, the front, each phase's extent, the gauges,
@@ -15,6 +17,7 @@ pub mod case;
 pub mod layout;
 pub mod run;
 pub mod sample;
+pub mod viscosity;
 
 use std::path::{Path, PathBuf};
 

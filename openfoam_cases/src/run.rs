@@ -31,7 +31,10 @@ pub struct VofSummary {
     pub execution_time_s: f64,
     /// Wall time of the whole run, meshing and sampling included [s].
     pub wall_time_s: f64,
+    /// Each liquid's viscosity model as written (`CaseInfo::viscosity_model`).
     pub viscosity_model: String,
+    /// Kinematic viscosity at rest of the non-Newtonian liquids as written [m^2/s]
+    /// (`CaseInfo::nu0_m2_s`).
     pub nu0_m2_s: Option<f64>,
     /// Volume of each liquid at the first written time [m^2 per m of span]; on a staircase bed
     /// it differs from the scene's regions by up to half a cell per column along the bed.
