@@ -2,9 +2,10 @@
 //! spacings (9, 6, 4.5 mm) with the committed 2.5 mm VOF result. The full studies are in
 //! docs/convergence.md with their commands.
 //!
-//! What it checks: the study runs end to end (levels, error table, orders, figures), the ISPH
-//! error against its finest level falls with dx (measured 1.24 mm at 9 mm, 0.41 at 6 mm), and
-//! the observed order of that norm is finite and positive (measured 2.7). The error against the
+//! What it checks: the study runs end to end (levels, error table, orders, figures) with the
+//! time step proportional to dx (2, 1.33 and 1 ms), the ISPH error against its finest level falls
+//! with dx (measured 0.99 mm at 9 mm, 0.47 at 6 mm; 1.24 and 0.41 with 1 ms at every level), and
+//! the observed order of that norm is finite and positive (measured 1.82; 2.7 with 1 ms). The error against the
 //! VOF is not asked to fall: at these spacings it is dominated by the difference of the two
 //! models, 2.2-2.8 mm (docs/convergence.md).
 
@@ -33,6 +34,7 @@ fn a_coarse_mud_study_has_a_finite_order_and_its_error_falls_with_dx() {
         vof: compare::vof::VofMode::Committed,
         np: 2,
         fine_vof_max_dt_s: 1e-4,
+        dt_rule: compare::converge::DtRule::Scaled,
         quiet: true,
     };
     let s = compare::converge::run(&opts).expect("the study runs");

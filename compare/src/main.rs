@@ -103,6 +103,11 @@ enum Command {
         /// interFoam's largest step for cells finer than the scene's [s].
         #[arg(long = "fine-max-dt", default_value_t = 1e-4)]
         fine_max_dt: f64,
+        /// Time step across the levels: `scaled`, proportional to h (ISPH: the scene's dt times
+        /// dx / dx_scene; interFoam: maxDeltaT through the finest level's), or `fixed`, the
+        /// scene's at every level.
+        #[arg(long = "dt-rule", value_enum, default_value_t = compare::converge::DtRule::Scaled)]
+        dt_rule: compare::converge::DtRule,
         #[arg(long)]
         quiet: bool,
     },
@@ -215,6 +220,7 @@ fn main() -> ExitCode {
             data,
             vof,
             fine_max_dt,
+            dt_rule,
             quiet,
         } => converge(ConvergeArgs {
             scene,
@@ -225,6 +231,7 @@ fn main() -> ExitCode {
             data,
             vof,
             fine_max_dt,
+            dt_rule,
             quiet,
         }),
         Command::Multiphase { out, data, quiet, vof } => {
@@ -311,6 +318,7 @@ struct ConvergeArgs {
     data: Option<PathBuf>,
     vof: VofArgs,
     fine_max_dt: f64,
+    dt_rule: compare::converge::DtRule,
     quiet: bool,
 }
 
@@ -325,6 +333,7 @@ fn converge(args: ConvergeArgs) -> ExitCode {
         data,
         vof,
         fine_max_dt,
+        dt_rule,
         quiet,
     } = args;
     let run = || -> Result<compare::converge::Study, String> {
@@ -353,6 +362,7 @@ fn converge(args: ConvergeArgs) -> ExitCode {
             vof: vof.vof,
             np: vof.np.max(1),
             fine_vof_max_dt_s: fine_max_dt,
+            dt_rule,
             quiet,
         };
         compare::converge::run(&opts).map_err(|e| e.to_string())

@@ -25,6 +25,8 @@ pub struct VofResult {
     pub source: &'static str,
     pub cell_m: f64,
     pub cells: usize,
+    /// interFoam's time steps (0 if summary.json does not say).
+    pub time_steps: u64,
     pub execution_time_s: f64,
 }
 
@@ -61,8 +63,9 @@ pub fn vof_result(scene: &Scene, data: &Path, out: &Path, mode: VofMode, np: usi
 }
 
 /// The committed VOF result of `scene` made at `cell_m`: `data/reference/<scene>/` or one of
-/// its subdirectories (such as `coarse_5mm/`) whose summary.json has that cell size. Checked
-/// against the scene like any committed reference; None if there is none at that cell.
+/// its subdirectories (such as `coarse_5mm/`) whose summary.json has that cell size and whose
+/// scene.toml has the scene's vof.max_dt_s (a convergence level's step cap, which its rule
+/// sets). Checked against the scene like any committed reference; None if there is none.
 pub fn committed_at(scene: &Scene, data: &Path, cell_m: f64) -> Result<Option<VofResult>, CompareError> {
     let base = data.join("reference").join(&scene.name);
     let mut dirs = vec![base.clone()];
@@ -79,12 +82,25 @@ pub fn committed_at(scene: &Scene, data: &Path, cell_m: f64) -> Result<Option<Vo
             continue;
         }
         let r = read_result(dir, "committed")?;
-        if (r.cell_m - cell_m).abs() <= 1e-9 * cell_m {
+        if (r.cell_m - cell_m).abs() <= 1e-9 * cell_m && same_max_dt(scene, &r.dir) {
             check_committed(scene, &r, cell_m)?;
             return Ok(Some(r));
         }
     }
     Ok(None)
+}
+
+/// True if the reference in `dir` was made with the scene's vof.max_dt_s (its scene.toml; a
+/// reference without one counts as made with it, and check_committed reports it).
+fn same_max_dt(scene: &Scene, dir: &Path) -> bool {
+    let Some(want) = scene.vof.as_ref().map(|v| v.max_dt_s) else {
+        return true;
+    };
+    let made = std::fs::read_to_string(dir.join("scene.toml"))
+        .ok()
+        .and_then(|t| Scene::from_toml_str(&t).ok())
+        .and_then(|s| s.vof.map(|v| v.max_dt_s));
+    made.is_none_or(|m| (m - want).abs() <= 1e-9 * want)
 }
 
 /// The VOF result in `dir`, from its `summary.json`.
@@ -100,6 +116,7 @@ pub fn read_result(dir: PathBuf, source: &'static str) -> Result<VofResult, Comp
         source,
         cell_m: v["cell_m"].as_f64().unwrap_or(f64::NAN),
         cells: v["cells"].as_u64().unwrap_or(0) as usize,
+        time_steps: v["time_steps"].as_u64().unwrap_or(0),
         execution_time_s: v["execution_time_s"].as_f64().unwrap_or(f64::NAN),
         dir,
     })
@@ -178,6 +195,13 @@ mod tests {
         // the levels of a convergence study: found by their cell size
         let coarse = committed_at(&scene, &data, 0.005).unwrap().unwrap();
         assert!(coarse.dir.ends_with("coarse_5mm"), "{}", coarse.dir.display());
+        assert_eq!((coarse.cells, coarse.time_steps), (5566, 202));
         assert!(committed_at(&scene, &data, 0.001).unwrap().is_none());
+        // and by their step cap: 1.25 mm was made at 1e-4 s, the 5 mm level at the scene's 1e-3 s
+        let mut fine = scene.clone();
+        fine.vof.as_mut().unwrap().max_dt_s = 1e-4;
+        assert!(committed_at(&fine, &data, 0.00125).unwrap().is_some());
+        assert!(committed_at(&scene, &data, 0.00125).unwrap().is_none());
+        assert!(committed_at(&fine, &data, 0.005).unwrap().is_none());
     }
 }

@@ -7,6 +7,17 @@
 //!
 //! The tables (`levels.csv`, `errors.csv`, `orders.csv`, `slopes.csv`) are polars DataFrames;
 //! the orders and slopes are computed from the errors DataFrame, one group per solver and time.
+//!
+//! Time step ([`DtRule`]): by default it scales with h, so that a level's time error falls with
+//! its spatial one instead of staying at the coarse levels' value and flattening the measured
+//! slope. ISPH: the scene's step times dx / dx_scene (the scene's Courant number dt / dx at every
+//! level; an adaptive step's CFL, viscous and force limits already scale with h, its dt_max is
+//! scaled the same way). interFoam: maxDeltaT = dt_f h / h_f through the finest level's
+//! (h_f, dt_f), dt_f being the scene's vof.max_dt_s scaled to h_f, and at most `fine_vof_max_dt_s`
+//! if h_f is finer than the scene's cell (the 1.25 mm cells need 1e-4 s, docs/validation.md);
+//! its Courant limit maxCo h / |U| scales with h by itself. With a first-order time scheme and
+//! dt proportional to h, the measured order is min(p_space, 1), not p_space alone: a slope
+//! above 1 would need dt proportional to h^p.
 
 mod report;
 
@@ -17,6 +28,7 @@ use crate::table::{err, f64_column};
 use crate::vof::VofMode;
 use crate::CompareError;
 use isph::run::{apply_overrides, run_with, RunOptions};
+use isph::scene::TimeStep;
 use isph::Scene;
 use polars::prelude::*;
 use std::path::PathBuf;
@@ -36,7 +48,73 @@ pub struct Options {
     /// interFoam's largest step for levels finer than the scene's cell [s] (1e-4 keeps the
     /// contact line clean at 1.25 mm, docs/validation.md).
     pub fine_vof_max_dt_s: f64,
+    /// How the time step follows h across the levels.
+    pub dt_rule: DtRule,
     pub quiet: bool,
+}
+
+/// How the time step of a level follows its spacing or cell size h.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum DtRule {
+    /// dt proportional to h (the module's doc): the time error falls with h as the spatial one.
+    #[default]
+    Scaled,
+    /// The scene's step at every ISPH level and vof.max_dt_s at every VOF level
+    /// (`fine_vof_max_dt_s` below the scene's cell): the studies of docs/convergence.md before
+    /// the rule existed.
+    Fixed,
+}
+
+impl DtRule {
+    pub fn name(self) -> &'static str {
+        match self {
+            DtRule::Scaled => "scaled",
+            DtRule::Fixed => "fixed",
+        }
+    }
+}
+
+/// The ISPH time step at spacing `dx` [m] under `rule`: the scene's step, times dx / dx_scene
+/// when scaled (a fixed dt_s, or an adaptive step's dt_max_s).
+pub fn isph_time_step(scene: &Scene, dx: f64, rule: DtRule) -> TimeStep {
+    let f = match rule {
+        DtRule::Scaled => dx / scene.numerics.dx_m,
+        DtRule::Fixed => 1.0,
+    };
+    match scene.numerics.time_step {
+        TimeStep::Fixed { dt_s } => TimeStep::Fixed { dt_s: dt_s * f },
+        TimeStep::Adaptive {
+            cfl,
+            viscous_number,
+            force_number,
+            dt_max_s,
+        } => TimeStep::Adaptive {
+            cfl,
+            viscous_number,
+            force_number,
+            dt_max_s: dt_max_s * f,
+        },
+    }
+}
+
+/// interFoam's largest step (maxDeltaT) [s] at cell size `cell` [m] in a study whose VOF levels
+/// are `cells` [m], under `rule` (the module's doc); None without a [vof] table.
+pub fn vof_max_dt(scene: &Scene, cells: &[f64], cell: f64, rule: DtRule, fine_max_dt_s: f64) -> Option<f64> {
+    let vof = scene.vof.as_ref()?;
+    let capped = |c: f64, dt: f64| {
+        if c < vof.cell_m * (1.0 - 1e-9) {
+            dt.min(fine_max_dt_s)
+        } else {
+            dt
+        }
+    };
+    Some(match rule {
+        DtRule::Fixed => capped(cell, vof.max_dt_s),
+        DtRule::Scaled => {
+            let finest = cells.iter().copied().fold(cell, f64::min);
+            capped(finest, vof.max_dt_s * finest / vof.cell_m) * cell / finest
+        }
+    })
 }
 
 /// One run of the study.
@@ -48,6 +126,9 @@ pub struct Level {
     pub h_m: f64,
     /// Particles (fluid) or cells.
     pub size: usize,
+    /// The step the rule gave the level [s]: ISPH's fixed step (or adaptive dt_max), interFoam's
+    /// maxDeltaT.
+    pub dt_s: f64,
     pub steps: u64,
     /// Wall-clock seconds of the run (interFoam's execution time for VOF) [s].
     pub wall_s: f64,
@@ -140,8 +221,11 @@ fn label(h: f64) -> String {
 
 /// The ISPH level at spacing `dx`.
 fn isph_level(opts: &Options, dx: f64) -> Result<Level, CompareError> {
+    let mut scene = opts.scene.clone();
+    scene.numerics.time_step = isph_time_step(&opts.scene, dx, opts.dt_rule);
+    let dt = scene.numerics.time_step.reference_s();
     let scene = apply_overrides(
-        opts.scene.clone(),
+        scene,
         &RunOptions {
             dx_m: Some(dx),
             t_end_s: None,
@@ -149,12 +233,13 @@ fn isph_level(opts: &Options, dx: f64) -> Result<Level, CompareError> {
         },
     )?;
     let dir = opts.out.join("isph").join(label(dx));
-    say(opts, &format!("isph dx = {} mm", dx * 1e3));
+    say(opts, &format!("isph dx = {} mm, dt = {} ms", dx * 1e3, dt * 1e3));
     let (s, _) = run_with(scene, &dir, opts.quiet)?;
     Ok(Level {
         solver: "isph".into(),
         h_m: dx,
         size: s.fluid_particles,
+        dt_s: dt,
         steps: s.steps,
         wall_s: s.wall_time_s,
         source: "live".into(),
@@ -162,17 +247,16 @@ fn isph_level(opts: &Options, dx: f64) -> Result<Level, CompareError> {
     })
 }
 
-/// The VOF level at cell size `cell`: a committed reference made at that cell if there is one
-/// (and the mode allows), else a live interFoam run.
+/// The VOF level at cell size `cell`: a committed reference made at that cell and step cap if
+/// there is one (and the mode allows), else a live interFoam run.
 fn vof_level(opts: &Options, cell: f64) -> Result<Level, CompareError> {
     let mut scene = opts.scene.clone();
-    let base_cell = scene.vof.as_ref().map(|v| v.cell_m).unwrap_or(cell);
-    if let Some(v) = scene.vof.as_mut() {
+    let max_dt = vof_max_dt(&scene, &opts.cells_m, cell, opts.dt_rule, opts.fine_vof_max_dt_s);
+    if let (Some(v), Some(dt)) = (scene.vof.as_mut(), max_dt) {
         v.cell_m = cell;
-        if cell < base_cell * (1.0 - 1e-9) {
-            v.max_dt_s = v.max_dt_s.min(opts.fine_vof_max_dt_s);
-        }
+        v.max_dt_s = dt;
     }
+    let dt = max_dt.unwrap_or(f64::NAN);
     let committed = crate::vof::committed_at(&scene, &opts.data, cell)?;
     let use_committed = match opts.vof {
         VofMode::Committed => true,
@@ -182,9 +266,11 @@ fn vof_level(opts: &Options, cell: f64) -> Result<Level, CompareError> {
     let r = if use_committed {
         committed.ok_or_else(|| {
             CompareError::Vof(format!(
-                "no committed VOF result of {} at {} mm cells in {} (and interFoam {})",
+                "no committed VOF result of {} at {} mm cells and max dt {dt} s (--dt-rule {}) in {} \
+                 (and interFoam {})",
                 scene.name,
                 cell * 1e3,
+                opts.dt_rule.name(),
                 opts.data.join("reference").join(&scene.name).display(),
                 if openfoam_cases::locate().is_some() {
                     "not asked for: --vof committed"
@@ -195,7 +281,10 @@ fn vof_level(opts: &Options, cell: f64) -> Result<Level, CompareError> {
         })?
     } else {
         let dir = opts.out.join("vof").join(label(cell));
-        say(opts, &format!("interFoam cell = {} mm", cell * 1e3));
+        say(
+            opts,
+            &format!("interFoam cell = {} mm, max dt = {} ms", cell * 1e3, dt * 1e3),
+        );
         openfoam_cases::run::run(&scene, &dir, cell, opts.np).map_err(|e| CompareError::Vof(e.to_string()))?;
         crate::vof::read_result(dir, "live")?
     };
@@ -203,7 +292,8 @@ fn vof_level(opts: &Options, cell: f64) -> Result<Level, CompareError> {
         solver: "vof".into(),
         h_m: cell,
         size: r.cells,
-        steps: 0,
+        dt_s: dt,
+        steps: r.time_steps,
         wall_s: r.execution_time_s,
         source: r.source.into(),
         dir: r.dir,
@@ -382,6 +472,7 @@ fn levels_frame(levels: &[Level]) -> Result<DataFrame, CompareError> {
         "solver" => levels.iter().map(|l| l.solver.as_str()).collect::<Vec<_>>(),
         "h_m" => levels.iter().map(|l| l.h_m).collect::<Vec<_>>(),
         "size" => levels.iter().map(|l| l.size as u64).collect::<Vec<_>>(),
+        "dt_s" => levels.iter().map(|l| l.dt_s).collect::<Vec<_>>(),
         "steps" => levels.iter().map(|l| l.steps).collect::<Vec<_>>(),
         "wall_s" => levels.iter().map(|l| l.wall_s).collect::<Vec<_>>(),
         "source" => levels.iter().map(|l| l.source.as_str()).collect::<Vec<_>>(),
@@ -442,4 +533,78 @@ fn slopes_frame(slopes: &[SlopeRow]) -> Result<DataFrame, CompareError> {
         "slope" => slopes.iter().map(|s| s.slope).collect::<Vec<_>>(),
     )
     .map_err(err)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn shipped(name: &str) -> Scene {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../data/scenes")
+            .join(format!("{name}.toml"));
+        Scene::from_file(&p).unwrap()
+    }
+
+    fn dt(ts: TimeStep) -> f64 {
+        ts.reference_s()
+    }
+
+    #[test]
+    fn the_scaled_isph_step_keeps_the_scenes_courant_number() {
+        // the gate: 1 ms at 2.8 mm
+        let s = shipped("gate_regular");
+        for dx in [0.006, 0.0042, 0.0028, 0.002] {
+            let scaled = dt(isph_time_step(&s, dx, DtRule::Scaled));
+            assert!((scaled / dx - 1e-3 / 0.0028).abs() < 1e-12 / 0.0028, "{dx}: {scaled}");
+            assert_eq!(dt(isph_time_step(&s, dx, DtRule::Fixed)), 1e-3);
+        }
+        // an adaptive step keeps its limits and scales its dt_max
+        let mut a = s.clone();
+        a.numerics.time_step = TimeStep::Adaptive {
+            cfl: 0.2,
+            viscous_number: 0.125,
+            force_number: 0.25,
+            dt_max_s: 2e-3,
+        };
+        match isph_time_step(&a, 0.0014, DtRule::Scaled) {
+            TimeStep::Adaptive { cfl, dt_max_s, .. } => {
+                assert_eq!(cfl, 0.2);
+                assert!((dt_max_s - 1e-3).abs() < 1e-15, "{dt_max_s}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_scaled_vof_cap_runs_through_the_finest_levels_stable_step() {
+        let s = shipped("gate_regular"); // vof: 2.5 mm cells, max dt 1e-3 s
+        let cells = [0.005, 0.0025, 0.00125];
+        let got: Vec<f64> = cells
+            .iter()
+            .map(|&c| vof_max_dt(&s, &cells, c, DtRule::Scaled, 1e-4).unwrap())
+            .collect();
+        // the 1.25 mm level needs 1e-4 s; the others follow dt / h = 0.08 s/m
+        for (g, want) in got.iter().zip([4e-4, 2e-4, 1e-4]) {
+            assert!((g - want).abs() < 1e-15, "{got:?}");
+        }
+        // the committed studies: 1e-3 s at and above the scene's cell, 1e-4 s below
+        let fixed: Vec<f64> = cells
+            .iter()
+            .map(|&c| vof_max_dt(&s, &cells, c, DtRule::Fixed, 1e-4).unwrap())
+            .collect();
+        assert_eq!(fixed, [1e-3, 1e-3, 1e-4]);
+        // no level finer than the scene's cell: the scene's own (cell, max dt) is the line
+        let mud = shipped("dambreak_mud");
+        let two = [0.005, 0.0025];
+        let got: Vec<f64> = two
+            .iter()
+            .map(|&c| vof_max_dt(&mud, &two, c, DtRule::Scaled, 1e-4).unwrap())
+            .collect();
+        assert!(
+            (got[0] - 2e-3).abs() < 1e-15 && (got[1] - 1e-3).abs() < 1e-15,
+            "{got:?}"
+        );
+    }
 }

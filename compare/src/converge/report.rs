@@ -1,6 +1,6 @@
 //! The markdown and figures of a convergence study, rendered from its plain results.
 
-use super::{ErrorRow, Level, Options, OrderRow, SlopeRow};
+use super::{DtRule, ErrorRow, Level, Options, OrderRow, SlopeRow};
 use crate::plot::{self, Series, Style, PALETTE};
 use crate::quantity::{ETA_HALF_M, ETA_QUARTER_M, ETA_THREE_QUARTERS_M, FRONT_M};
 use crate::CompareError;
@@ -101,16 +101,28 @@ pub fn markdown(
     figures: &[PathBuf],
 ) -> String {
     let mut md = format!("# Convergence study: {}\n\n", opts.scene.name);
+    md.push_str(match opts.dt_rule {
+        DtRule::Scaled => {
+            "Time step proportional to h (`--dt-rule scaled`): ISPH's the scene's step times dx / dx_scene, \
+             interFoam's maxDeltaT through the finest VOF level's (its Courant limit maxCo h / |U| scales \
+             with h too). With a first-order time scheme the measured order is then min(p_space, 1).\n\n"
+        }
+        DtRule::Fixed => {
+            "Time step fixed (`--dt-rule fixed`): the scene's at every ISPH level, vof.max_dt_s at every VOF \
+             level (`--fine-max-dt` below the scene's cell); the time error does not fall with h.\n\n"
+        }
+    });
     md.push_str(
-        "| solver | h [mm] | particles or cells | steps | wall [s] | source |\n|---|---:|---:|---:|---:|---|\n",
+        "| solver | h [mm] | particles or cells | dt [ms] | steps | wall [s] | source |\n|---|---:|---:|---:|---:|---:|---|\n",
     );
     for l in levels {
         writeln!(
             md,
-            "| {} | {:.3} | {} | {} | {:.1} | {} |",
+            "| {} | {:.3} | {} | {:.4} | {} | {:.1} | {} |",
             l.solver,
             l.h_m * 1e3,
             l.size,
+            l.dt_s * 1e3,
             l.steps,
             l.wall_s,
             l.source
