@@ -331,7 +331,8 @@ fn a_sloped_bed_becomes_a_staircase_that_holds_each_phase() {
 /// The small landslide (quarter scale) against multiphaseInterFoam on cells of the particle
 /// spacing: the slide front, the water surface at the four gauges and the free surface at the
 /// output times. Measured: front RMS 7.5 mm (0.6 dx) over a travel of 0.2 m, gauges 2.5-3.5 mm
-/// against waves of 14-37 mm, free surfaces 3.1 and 5.0 mm.
+/// against waves of 14-37 mm, free surfaces 3.1 and 5.0 mm; the same with the slide's law as a
+/// strainRateFunction table (2026-12-17) as with OpenFOAM's capped HerschelBulkley before.
 #[test]
 fn the_small_landslide_agrees_with_multiphase_interfoam() {
     if !openfoam_available("the_small_landslide_agrees_with_multiphase_interfoam") {
