@@ -7,6 +7,33 @@ use crate::scene::{PreconditionerKind, Scene, ViscosityMode};
 use crate::simulation::{Simulation, StageTimes};
 use std::time::Instant;
 
+/// CPU time of this process so far, user plus system, all threads [s]; NaN where unknown.
+pub fn cpu_seconds() -> f64 {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        // SAFETY: getrusage writes into the zeroed struct it is given
+        let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+        if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } == 0 {
+            let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
+            return t(u.ru_utime) + t(u.ru_stime);
+        }
+    }
+    f64::NAN
+}
+
+/// Peak resident memory of this process so far [bytes] (VmHWM of /proc/self/status); NaN where
+/// unknown.
+pub fn peak_resident_bytes() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        })
+        .map_or(f64::NAN, |kb| kb * 1024.0)
+}
+
 /// One row of the benchmark table.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct BenchRow {
@@ -24,6 +51,11 @@ pub struct BenchRow {
     pub rest_ms: f64,
     pub mean_poisson_iterations: f64,
     pub particle_steps_per_s: f64,
+    /// CPU time of all threads per fluid particle and step [s].
+    pub cpu_s_per_particle_step: f64,
+    /// Peak resident memory of the process after this size, per particle (fluid and wall)
+    /// [bytes]; sizes run in increasing order, so it is this size's.
+    pub peak_bytes_per_particle: f64,
 }
 
 /// The benchmark scene: a 1 x 2 column in a 4 x 4 tank at spacing 1/sqrt(N/2).
@@ -60,11 +92,12 @@ pub fn measure(n_target: usize, preconditioner: PreconditionerKind, warmup: u64,
     }
     let before = sim.times.clone();
     let mut iters = 0usize;
-    let t0 = Instant::now();
+    let (t0, cpu0) = (Instant::now(), cpu_seconds());
     for _ in 0..steps {
         iters += sim.step(1.0).expect("benchmark step").projection.solve.iterations;
     }
     let wall = t0.elapsed().as_secs_f64();
+    let cpu = cpu_seconds() - cpu0;
     let d = |a: f64, b: f64| (a - b) * 1e3 / steps as f64;
     let ms = wall * 1e3 / steps as f64;
     let stage = |name: &str| d(sim.times.get(name), before.get(name));
@@ -86,6 +119,8 @@ pub fn measure(n_target: usize, preconditioner: PreconditionerKind, warmup: u64,
         rest_ms: ms - neighbours_ms - assembly_ms - solve_ms,
         mean_poisson_iterations: iters as f64 / steps as f64,
         particle_steps_per_s: sim.particles.n_fluid as f64 / (ms * 1e-3),
+        cpu_s_per_particle_step: cpu / (steps as f64 * sim.particles.n_fluid as f64),
+        peak_bytes_per_particle: peak_resident_bytes() / sim.particles.len() as f64,
     }
 }
 
@@ -100,6 +135,8 @@ pub struct SceneBenchRow {
     /// The requested end [s].
     pub t_end_s: f64,
     pub wall_s: f64,
+    /// CPU time of all threads [s].
+    pub cpu_s: f64,
     pub min_dt_s: f64,
     /// Seconds in each stage.
     pub stages: StageTimes,
@@ -141,6 +178,16 @@ impl SceneBenchRow {
             f64::INFINITY
         }
     }
+
+    /// CPU seconds per simulated second.
+    pub fn cpu_per_simulated_s(&self) -> f64 {
+        self.cpu_s / self.simulated_s
+    }
+
+    /// Fluid particle-steps per CPU second (per core).
+    pub fn particle_steps_per_cpu_s(&self) -> f64 {
+        self.fluid_particles as f64 * self.steps as f64 / self.cpu_s
+    }
 }
 
 /// Runs `scene` from its start to `t_end_s` [s] with the viscous step `mode`, or until
@@ -161,7 +208,7 @@ pub fn measure_scene(
     let scene = crate::run::apply_overrides(scene, &opts).map_err(|e| e.to_string())?;
     let mut sim = Simulation::new(scene).map_err(|e| e.to_string())?;
     let (mut min_dt, mut visc_it, mut poisson_it) = (f64::INFINITY, 0usize, 0usize);
-    let t0 = Instant::now();
+    let (t0, cpu0) = (Instant::now(), cpu_seconds());
     while sim.time < t_end_s * (1.0 - 1e-12) && t0.elapsed().as_secs_f64() < max_wall_s {
         let rep = sim.step(t_end_s).map_err(|e| e.to_string())?;
         min_dt = min_dt.min(rep.dt);
@@ -176,6 +223,7 @@ pub fn measure_scene(
         simulated_s: sim.time,
         t_end_s,
         wall_s: t0.elapsed().as_secs_f64(),
+        cpu_s: cpu_seconds() - cpu0,
         min_dt_s: min_dt,
         stage_order: sim.stages().iter().map(|s| s.name()).collect(),
         stages: sim.times.clone(),

@@ -58,10 +58,10 @@ enum Command {
     /// Times one step at about 4k, 16k, 64k and 256k fluid particles; or, with --scene, a
     /// scene's own run under explicit and implicit viscosity, stage by stage.
     Bench {
-        /// Scene file to time instead of the particle-count table (e.g.
-        /// data/scenes/dambreak_mud.toml).
-        #[arg(long)]
-        scene: Option<PathBuf>,
+        /// Scene file(s) to time instead of the particle-count table (e.g.
+        /// data/scenes/dambreak_mud.toml); repeat or separate with commas for several.
+        #[arg(long, value_delimiter = ',')]
+        scene: Vec<PathBuf>,
         /// With --scene: viscous time integrations to time, explicit and/or implicit.
         #[arg(long, value_delimiter = ',', default_values_t = vec!["implicit".to_string(), "explicit".to_string()])]
         viscosity: Vec<String>,
@@ -116,23 +116,26 @@ fn bench_scene(path: &std::path::Path, modes: &[String], t_end: Option<f64>, max
         .collect::<Result<Vec<_>, _>>()?;
     let columns = isph::bench::SceneBenchRow::columns(&rows);
     println!(
-        "| viscous step | fluid particles | steps | simulated s | wall s | wall s to t_end | smallest dt s | {} | viscous iterations | Poisson iterations |",
+        "| viscous step | fluid particles | steps | simulated s | wall s | wall s to t_end | CPU s | CPU s per simulated s | particle-steps/s per core | smallest dt s | {} | viscous iterations | Poisson iterations |",
         columns.join(" | ")
     );
     println!(
-        "|---|---:|---:|---:|---:|---:|---:|{}---:|---:|",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|{}---:|---:|",
         "---:|".repeat(columns.len())
     );
     for r in &rows {
         let stages: Vec<String> = columns.iter().map(|c| format!("{:.2}", r.stages.get(c))).collect();
         println!(
-            "| {:?} | {} | {} | {:.4} | {:.1} | {:.1} | {:.2e} | {} | {:.1} | {:.1} |",
+            "| {:?} | {} | {} | {:.4} | {:.1} | {:.1} | {:.1} | {:.1} | {:.3e} | {:.2e} | {} | {:.1} | {:.1} |",
             r.mode,
             r.fluid_particles,
             r.steps,
             r.simulated_s,
             r.wall_s,
             r.projected_wall_s(),
+            r.cpu_s,
+            r.cpu_per_simulated_s(),
+            r.particle_steps_per_cpu_s(),
             r.min_dt_s,
             stages.join(" | "),
             r.mean_viscous_iterations,
@@ -292,15 +295,18 @@ fn real_main() -> Result<(), String> {
             Ok(())
         }
         Command::Bench {
-            scene: Some(path),
+            scene,
             viscosity,
             t_end,
             max_wall,
             threads,
             ..
-        } => {
+        } if !scene.is_empty() => {
             set_threads(threads)?;
-            bench_scene(&path, &viscosity, t_end, max_wall)
+            for path in &scene {
+                bench_scene(path, &viscosity, t_end, max_wall)?;
+            }
+            Ok(())
         }
         Command::Bench {
             sizes,
@@ -318,13 +324,13 @@ fn real_main() -> Result<(), String> {
                         .map_err(|_| format!("--preconditioners: `{s}` is not one of jacobi, ilu0, amg"))
                 })
                 .collect::<Result<Vec<_>, _>>()?;
-            println!("| preconditioner | fluid particles | wall particles | threads | ms/step | neighbours ms | Poisson assembly ms | Poisson solve ms | of which preconditioner ms | rest ms | Poisson iterations | particle-steps/s |");
-            println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
+            println!("| preconditioner | fluid particles | wall particles | threads | ms/step | neighbours ms | Poisson assembly ms | Poisson solve ms | of which preconditioner ms | rest ms | Poisson iterations | particle-steps/s | CPU us per particle-step | peak resident bytes per particle |");
+            println!("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
             for n in sizes {
                 for &kind in &kinds {
                     let r = isph::bench::measure(n, kind, 5, steps);
                     println!(
-                        "| {:?} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} | {:.3e} |",
+                        "| {:?} | {} | {} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1} | {:.3e} | {:.2} | {:.0} |",
                         r.preconditioner,
                         r.fluid_particles,
                         r.wall_particles,
@@ -336,7 +342,9 @@ fn real_main() -> Result<(), String> {
                         r.preconditioner_ms,
                         r.rest_ms,
                         r.mean_poisson_iterations,
-                        r.particle_steps_per_s
+                        r.particle_steps_per_s,
+                        r.cpu_s_per_particle_step * 1e6,
+                        r.peak_bytes_per_particle
                     );
                 }
             }

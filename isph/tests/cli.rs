@@ -562,3 +562,31 @@ fn bench_times_a_scene_under_both_viscous_steps() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--viscosity: `magic`"));
 }
+
+#[test]
+fn bench_of_several_scenes_reports_cpu_per_simulated_second_and_per_core_rates() {
+    // two scenes in one call, each its own table with the CPU columns of issue 19 (the values
+    // are timings, not checked: speed is a benchmark, never a test)
+    let a = scene("hydrostatic.toml");
+    let b = scene("dambreak_water_ko.toml");
+    let list = format!("{},{}", a.display(), b.display());
+    let out = run(&[
+        "bench",
+        "--scene",
+        &list,
+        "--t-end",
+        "0.002",
+        "--viscosity",
+        "explicit",
+        "--threads",
+        "1",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(text.matches("CPU s per simulated s").count(), 2, "{text}");
+    assert_eq!(text.matches("particle-steps/s per core").count(), 2, "{text}");
+    assert!(
+        text.contains("hydrostatic") && text.contains("dambreak_water_ko"),
+        "{text}"
+    );
+}

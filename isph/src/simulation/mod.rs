@@ -169,6 +169,54 @@ pub struct Simulation {
     domain_hi: Vec2,
 }
 
+/// What a step writes in place before it can fail: positions (r* between drift and corrector),
+/// velocities and positions committed by a stage whose successor may still fail, pressure,
+/// densities and surface flags (the projection), the walls' rest density and mass (multi-phase)
+/// and dry flags. Phases never change, nor masses of one phase, so a failed step restores only
+/// these, not a clone of every particle array.
+struct Overwritten {
+    pos: Vec<Vec2>,
+    vel: Vec<Vec2>,
+    pressure: Vec<f64>,
+    kernel_density: Vec<f64>,
+    density: Vec<f64>,
+    free_surface: Vec<bool>,
+    /// Rest density and mass (multi-phase scenes, whose walls take their fluid's).
+    rest_density_mass: Option<(Vec<f64>, Vec<f64>)>,
+    dry: Vec<bool>,
+}
+
+impl Overwritten {
+    fn save(sim: &Simulation) -> Self {
+        let p = &sim.particles;
+        Self {
+            pos: p.pos.clone(),
+            vel: p.vel.clone(),
+            pressure: p.pressure.clone(),
+            kernel_density: p.kernel_density.clone(),
+            density: p.density.clone(),
+            free_surface: p.free_surface.clone(),
+            rest_density_mass: p.is_multiphase().then(|| (p.rest_density.clone(), p.mass.clone())),
+            dry: sim.wall.dry.clone(),
+        }
+    }
+
+    fn restore(self, sim: &mut Simulation) {
+        let p = &mut sim.particles;
+        p.pos = self.pos;
+        p.vel = self.vel;
+        p.pressure = self.pressure;
+        p.kernel_density = self.kernel_density;
+        p.density = self.density;
+        p.free_surface = self.free_surface;
+        if let Some((r, m)) = self.rest_density_mass {
+            p.rest_density = r;
+            p.mass = m;
+        }
+        sim.wall.dry = self.dry;
+    }
+}
+
 /// The first particle with a non-finite value in `v`, as the error of `stage`.
 fn first_non_finite(
     v: &[Vec2],
@@ -334,11 +382,10 @@ impl Simulation {
     /// Advances the state by one step ending no later than `next_event`. On an error the state
     /// is left as it was before the step (the last good state).
     pub fn step(&mut self, next_event: f64) -> Result<StepReport, SimError> {
-        // the projection writes pressure, density and surface flags in place: keep them
-        let saved = (self.particles.clone(), self.wall.dry.clone());
+        let saved = Overwritten::save(self);
         let result = self.try_step(next_event);
         if result.is_err() {
-            (self.particles, self.wall.dry) = saved;
+            saved.restore(self);
         }
         result
     }
