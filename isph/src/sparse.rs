@@ -7,7 +7,10 @@ use sprs::CsMat;
 
 /// Below this length vector operations run on one thread: waking the pool costs more than the
 /// work (measured: 1.1 ms against 0.3 ms per BiCGSTAB iteration at 4k unknowns on 2 cores).
-pub const PARALLEL_MIN: usize = 65_536;
+/// At 65,536 the fine AMG level of a 64k-particle dam break ran on one thread and 2 threads
+/// were 1.24x faster than 1; at 8,192 they are 1.81x faster (540 -> 299 ms a step, isph bench,
+/// 2026-12-17), 1.28x at 16k. Results do not depend on it (element-wise work, fixed chunks).
+pub const PARALLEL_MIN: usize = 8_192;
 
 /// Consecutive rows of a CSR matrix.
 #[derive(Debug, Default)]
