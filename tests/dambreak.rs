@@ -23,14 +23,15 @@ fn koshizuka_oka_front_matches_experiment_and_sph_consensus() {
     let case = &water_front_cases()[0];
     let z = case.nondim(&read_front(&out).unwrap());
     // Both experiments lag inviscid SPH by 10-20 % (gate lifting, bed friction): within 20 %
-    // over 1 <= T <= 2.5. Measured here: +10 % to +17.5 %.
+    // over 1 <= T <= 2.5. Measured here: +9.7 % to +17.3 % (cfl 0.3 since issue 19; +10 % to
+    // +17.5 % at the default 0.2).
     let e = compare_points("K-O", &z, &experiment("koshizuka_oka_1996_surge.csv"), (1.0, 2.5));
     assert_eq!(e.len(), 4);
     for p in &e {
         assert!(p.relative_error.abs() <= 0.20, "{p:?}");
     }
     // The consensus of PySPH and SPlisHSPlasH IISPH at ~4,000 particles: within 5 %.
-    // Measured here: -3.0 %, +0.3 %, -0.4 %.
+    // Measured here: -3.1 %, -0.0 %, -0.6 % (cfl 0.3; -3.0 %, +0.3 %, -0.4 % at 0.2).
     let c = compare_points("consensus", &z, &KO_CONSENSUS, (0.0, 10.0));
     assert_eq!(c.len(), 3);
     for p in &c {
