@@ -122,7 +122,7 @@ fn the_gate_catches_a_free_slip_bed() {
                 &rows,
                 "dambreak_mud",
                 "isoline_front_error_of_travel",
-                &[0.2, 0.4, 0.6],
+                &[0.4, 0.6],
             );
             assert_trips(file, &rows, "dambreak_mud", "surface_overlap", &[0.6]);
         }
@@ -130,7 +130,9 @@ fn the_gate_catches_a_free_slip_bed() {
 }
 
 /// The yield stress 30 % low (17.5 instead of 25 Pa), a units or regularisation slip in the
-/// rheology: gate_regular 4.4 / 4.7 mm (limit 4.5 mm at 0.19 s), dambreak_mud 6.4 / 8.2 / 9.0 %.
+/// rheology, against the VOF references with the scene's own law (2026-12-17): gate_regular
+/// 5.0 mm at 0.19 s (limit 4.5 mm), dambreak_mud 7.8 / 8.8 % of the travel at 0.4 / 0.6 s (limit
+/// 6 %); at 0.2 s it stays under the limit (it tripped there, 6.4 %, against the capped VOF).
 #[test]
 fn the_gate_catches_a_yield_stress_30_percent_low() {
     for file in ["gate_regular.toml", "dambreak_mud.toml"] {
@@ -146,7 +148,7 @@ fn the_gate_catches_a_yield_stress_30_percent_low() {
                 &rows,
                 "dambreak_mud",
                 "isoline_front_error_of_travel",
-                &[0.2, 0.4, 0.6],
+                &[0.4, 0.6],
             );
         }
     }

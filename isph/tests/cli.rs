@@ -237,8 +237,10 @@ fn amg_runs_are_thread_independent_and_agree_with_ilu0() {
                 file.to_str().unwrap(),
                 "--out",
                 o,
+                // 13,750 fluid particles: more unknowns than sparse::PARALLEL_MIN (8,192), so
+                // the threaded branches of spmv, fill and dot run and must not change a bit
                 "--dx",
-                "0.003",
+                "0.002",
                 "--t-end",
                 "0.03",
             ]
