@@ -75,3 +75,19 @@ pub fn line_fit(points: &[(f64, f64)]) -> (f64, f64) {
     let a = num / den;
     (a, my - a * mx)
 }
+
+/// What the unit tests of several modules read from the repository's data/.
+#[cfg(test)]
+pub(crate) mod testdata {
+    use std::path::PathBuf;
+
+    /// The repository's data/ directory.
+    pub fn dir() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data")
+    }
+
+    /// The shipped scene data/scenes/<name>.toml.
+    pub fn scene(name: &str) -> isph::Scene {
+        isph::Scene::from_file(&dir().join("scenes").join(format!("{name}.toml"))).unwrap()
+    }
+}

@@ -163,18 +163,11 @@ fn check_committed(scene: &Scene, reference: &VofResult, cell_m: f64) -> Result<
 mod tests {
     use super::*;
 
-    fn shipped(name: &str) -> Scene {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../data/scenes")
-            .join(format!("{name}.toml"));
-        Scene::from_file(&p).unwrap()
-    }
-
     #[test]
     fn a_committed_reference_must_match_its_scene() {
-        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+        let data = crate::testdata::dir();
         let dir = read_result(data.join("reference").join("gate_regular"), "committed").unwrap();
-        let scene = shipped("gate_regular");
+        let scene = crate::testdata::scene("gate_regular");
         check_committed(&scene, &dir, 0.0025).unwrap();
         // coarser ISPH numerics and a shorter run are fine
         let mut quick = scene.clone();

@@ -538,14 +538,6 @@ fn slopes_frame(slopes: &[SlopeRow]) -> Result<DataFrame, CompareError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::Path;
-
-    fn shipped(name: &str) -> Scene {
-        let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../data/scenes")
-            .join(format!("{name}.toml"));
-        Scene::from_file(&p).unwrap()
-    }
 
     fn dt(ts: TimeStep) -> f64 {
         ts.reference_s()
@@ -554,7 +546,7 @@ mod tests {
     #[test]
     fn the_scaled_isph_step_keeps_the_scenes_courant_number() {
         // the gate: 1 ms at 2.8 mm
-        let s = shipped("gate_regular");
+        let s = crate::testdata::scene("gate_regular");
         for dx in [0.006, 0.0042, 0.0028, 0.002] {
             let scaled = dt(isph_time_step(&s, dx, DtRule::Scaled));
             assert!((scaled / dx - 1e-3 / 0.0028).abs() < 1e-12 / 0.0028, "{dx}: {scaled}");
@@ -579,7 +571,7 @@ mod tests {
 
     #[test]
     fn the_scaled_vof_cap_runs_through_the_finest_levels_stable_step() {
-        let s = shipped("gate_regular"); // vof: 2.5 mm cells, max dt 1e-3 s
+        let s = crate::testdata::scene("gate_regular"); // vof: 2.5 mm cells, max dt 1e-3 s
         let cells = [0.005, 0.0025, 0.00125];
         let got: Vec<f64> = cells
             .iter()
@@ -596,7 +588,7 @@ mod tests {
             .collect();
         assert_eq!(fixed, [1e-3, 1e-3, 1e-4]);
         // no level finer than the scene's cell: the scene's own (cell, max dt) is the line
-        let mud = shipped("dambreak_mud");
+        let mud = crate::testdata::scene("dambreak_mud");
         let two = [0.005, 0.0025];
         let got: Vec<f64> = two
             .iter()
