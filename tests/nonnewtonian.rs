@@ -188,7 +188,8 @@ fn herschel_bulkley_plug_flow_at_ten_times_the_density_to_0_9_s() {
         // was within -1.9 to +1.1 % of exact and L2 0.8-2.6 %, so the first window has the
         // issue's 3 %. After it the centre was 1.4-4.1 % slow (means of the runs 2.8-3.4 %) and
         // L2 2.9-5.1 % (means 3.9-4.6 %), outside the 3 %. The second window's 5 % is
-        // ours: the state after the change, 0.4 % above its worst mean. Its time moves from
+        // ours: the state after the change, 0.4 % above its worst mean (at dx = 0.1 mm the
+        // change costs under 1.5 %, but that run takes 45 min: docs/method.md). Its time moves from
         // run to run, so the second window may hold either state, and a 3 % bound there would
         // pass or fail by where it fell.
         let bound = if w.0 < 0.6 { 0.03 } else { 0.05 };
