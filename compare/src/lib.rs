@@ -12,7 +12,11 @@
 //!   `reproduce::bounds` checks the README's and docs' stated bounds on its errors), `converge`
 //!   (convergence studies; `converge::report` renders `converge.md` and the figures),
 //!   `stability` (the stability suite), `multiphase` (lock exchange, landslide), `ci_gate` (the
-//!   CI gate: its limits file, its check, `compare gate`'s markdown and JUnit report);
+//!   CI gate: its limits file, its check, `compare gate`'s markdown and JUnit report),
+//!   `sensitivity` (parameter studies: elasticities of the front, runout and surface to any
+//!   numeric scene field; `sensitivity::report` renders `sensitivity.md` and the tornado);
+//! - `jobs`: the independent runs of a study run N at a time (`--jobs`), written as a job list
+//!   (`--plan`) or read back from their directories (`--gather`);
 //! - the cases: `cases` (the validation cases: scene, scales, references), `mud` (paper case
 //!   4a), `gate` (paper case 4b, surface differences), `loads` (wall pressure at probes against
 //!   an experiment's sensors, wall-force histories);
@@ -29,6 +33,7 @@ pub mod fields;
 pub mod front;
 pub mod gate;
 pub mod gci;
+pub mod jobs;
 pub mod loads;
 pub mod mud;
 pub mod multiphase;
@@ -36,6 +41,7 @@ pub mod plot;
 pub mod profile;
 pub mod quantity;
 pub mod reproduce;
+pub mod sensitivity;
 pub mod stability;
 pub mod table;
 pub mod vof;
@@ -63,6 +69,10 @@ pub enum CompareError {
     /// An invalid limits file (`ci_gate::limits`: the gate's limits, reproduce's stated bounds).
     #[error("limits file {path}: {message}")]
     Limits { path: String, message: String },
+    /// Bad input to a study, found before anything ran (`compare` exits 2): the message names
+    /// the argument or field, the value and what is allowed.
+    #[error("{0}")]
+    BadInput(String),
 }
 
 /// Least-squares line y = a x + b through `points`: (a, b), in centred form; NaN for fewer than

@@ -28,6 +28,32 @@ struct VofArgs {
     np: usize,
 }
 
+/// How a study runs its independent runs.
+#[derive(clap::Args)]
+struct JobArgs {
+    /// Concurrent runs, each with max(1, cores / N) threads; results identical to --jobs 1.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Write the study's runs as a job list to FILE (one shell command a line, for GNU parallel
+    /// or a SLURM array) and the scene files they need under the output directory; run nothing.
+    #[arg(long, value_name = "FILE", conflicts_with = "gather")]
+    plan: Option<PathBuf>,
+    /// Build the report from the finished run directories under DIR (a plan's output
+    /// directory); run nothing.
+    #[arg(long, value_name = "DIR")]
+    gather: Option<PathBuf>,
+}
+
+impl JobArgs {
+    fn mode(&self) -> compare::jobs::Mode {
+        match (&self.plan, &self.gather) {
+            (Some(f), _) => compare::jobs::Mode::Plan(f.clone()),
+            (None, Some(d)) => compare::jobs::Mode::Gather(d.clone()),
+            (None, None) => compare::jobs::Mode::Run,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// The CI gate: runs the gate scenes at 1.5 times their spacing (default: every scene the
@@ -108,6 +134,41 @@ enum Command {
         /// scene's at every level.
         #[arg(long = "dt-rule", value_enum, default_value_t = compare::converge::DtRule::Scaled)]
         dt_rule: compare::converge::DtRule,
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Sensitivity of a scene to its parameters: the base run and one run per --vary factor
+    /// (each parameter alone), the elasticities d ln q / d ln p of the front at each output
+    /// time, of the runout (with output.arrest) and of the free surface; writes
+    /// <out>/sensitivity.csv, sensitivity.md and tornado.png. Exits 2 on bad input, having run
+    /// nothing.
+    Sensitivity {
+        scene: PathBuf,
+        /// <field path>=<factor>,<factor>: scale the scene's numeric field at that TOML path by
+        /// each factor, e.g. fluid.rheology.yield_stress_pa=0.8,1.25 (repeat for several).
+        #[arg(long = "vary", required = true)]
+        vary: Vec<String>,
+        /// Particle spacing of every run [m], overriding numerics.dx_m.
+        #[arg(long)]
+        dx: Option<f64>,
+        /// End time of every run [s], overriding the scene's (later output times are dropped).
+        #[arg(long = "t-end")]
+        t_end: Option<f64>,
+        /// VOF: `live` runs interFoam for every variant (one after another), `committed` (the
+        /// default) compares with the committed base reference only, `auto` is live when
+        /// interFoam is on PATH.
+        #[arg(long, value_enum, default_value_t = compare::vof::VofMode::Committed)]
+        vof: compare::vof::VofMode,
+        /// MPI processes of a live OpenFOAM run (at least 1).
+        #[arg(long, default_value_t = 2)]
+        np: usize,
+        #[command(flatten)]
+        jobs: JobArgs,
+        /// Output directory [default: runs/sensitivity/<scene name>; with --gather, its DIR].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        data: Option<PathBuf>,
         #[arg(long)]
         quiet: bool,
     },
@@ -232,6 +293,30 @@ fn main() -> ExitCode {
             vof,
             fine_max_dt,
             dt_rule,
+            quiet,
+        }),
+        Command::Sensitivity {
+            scene,
+            vary,
+            dx,
+            t_end,
+            vof,
+            np,
+            jobs,
+            out,
+            data,
+            quiet,
+        } => sensitivity(compare::sensitivity::Options {
+            scene,
+            vary,
+            dx_m: dx,
+            t_end_s: t_end,
+            vof,
+            np: np.max(1),
+            jobs: jobs.jobs,
+            out,
+            data: compare::cases::data_dir(data.as_deref()),
+            mode: jobs.mode(),
             quiet,
         }),
         Command::Multiphase { out, data, quiet, vof } => {
@@ -377,5 +462,33 @@ fn converge(args: ConvergeArgs) -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// The exit code of a study's error: 2 for bad input (nothing ran), 1 otherwise.
+fn failure(e: &compare::CompareError) -> ExitCode {
+    eprintln!("error: {e}");
+    match e {
+        compare::CompareError::BadInput(_) => ExitCode::from(2),
+        _ => ExitCode::FAILURE,
+    }
+}
+
+/// `compare sensitivity`: runs, plans or gathers the study and prints its report.
+fn sensitivity(opts: compare::sensitivity::Options) -> ExitCode {
+    match compare::sensitivity::run(&opts) {
+        Ok(s) if s.report.is_none() => {
+            if let compare::jobs::Mode::Plan(file) = &opts.mode {
+                println!("plan: {} runs in {}", s.plan.len(), file.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Ok(s) => {
+            let report = s.report.unwrap_or_default();
+            print!("{}", std::fs::read_to_string(&report).unwrap_or_default());
+            println!("report: {}", report.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => failure(&e),
     }
 }

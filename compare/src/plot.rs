@@ -281,6 +281,128 @@ where
     Ok(())
 }
 
+/// A tornado chart: one horizontal bar per (label, value), the largest |value| at the top,
+/// written to `<stem>.png` and `<stem>.svg`; a bar with a non-finite value is left out.
+pub fn tornado_chart(
+    stem: &Path,
+    title: &str,
+    x_label: &str,
+    bars: &[(String, f64)],
+) -> Result<Vec<PathBuf>, CompareError> {
+    register_font();
+    let mut bars: Vec<(String, f64)> = bars.iter().filter(|b| b.1.is_finite()).cloned().collect();
+    bars.sort_by(|a, b| a.1.abs().total_cmp(&b.1.abs()));
+    let reach = bars.iter().map(|b| b.1.abs()).fold(0.0, f64::max).max(1e-3) * 1.15;
+    let n = bars.len().max(1) as f64;
+    create_parent(stem)?;
+    let mut written = Vec::new();
+    for ext in ["png", "svg"] {
+        let path = stem.with_extension(ext);
+        let tmp = stem.with_extension(format!("partial.{ext}"));
+        let err = |e: String| CompareError::Plot {
+            path: path.display().to_string(),
+            message: e,
+        };
+        {
+            let size = (900, 160 + 70 * bars.len() as u32);
+            let result = if ext == "png" {
+                draw_tornado(
+                    BitMapBackend::new(&tmp, size).into_drawing_area(),
+                    title,
+                    x_label,
+                    &bars,
+                    reach,
+                    n,
+                )
+            } else {
+                draw_tornado(
+                    SVGBackend::new(&tmp, size).into_drawing_area(),
+                    title,
+                    x_label,
+                    &bars,
+                    reach,
+                    n,
+                )
+            };
+            result.map_err(err)?;
+        }
+        std::fs::rename(&tmp, &path).map_err(|e| err(e.to_string()))?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+fn draw_tornado<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    x_label: &str,
+    bars: &[(String, f64)],
+    reach: f64,
+    n: f64,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    root.fill(&WHITE).map_err(e)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(18)
+        .x_label_area_size(50)
+        .y_label_area_size(10)
+        .build_cartesian_2d(-reach..reach, 0.0..n)
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .disable_y_mesh()
+        .disable_y_axis()
+        .label_style(("sans-serif", 17))
+        .axis_desc_style(("sans-serif", 19))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(e)?;
+    for (k, (label, v)) in bars.iter().enumerate() {
+        let y = k as f64;
+        let color = if *v < 0.0 { PALETTE[1] } else { PALETTE[0] };
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(0.0, y + 0.2), (*v, y + 0.8)],
+                color.filled(),
+            )))
+            .map_err(e)?;
+        // the label on the side the bar does not take
+        let (x, anchor) = if *v < 0.0 {
+            (0.02 * reach, "left")
+        } else {
+            (-0.02 * reach, "right")
+        };
+        let style = TextStyle::from(("sans-serif", 17).into_font()).pos(plotters::style::text_anchor::Pos::new(
+            if anchor == "left" {
+                plotters::style::text_anchor::HPos::Left
+            } else {
+                plotters::style::text_anchor::HPos::Right
+            },
+            plotters::style::text_anchor::VPos::Center,
+        ));
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("{label}: {v:.3}"),
+                (x, y + 0.5),
+                style,
+            )))
+            .map_err(e)?;
+    }
+    chart
+        .draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, 0.0), (0.0, n)],
+            BLACK_LINE.stroke_width(1),
+        )))
+        .map_err(e)?;
+    root.present().map_err(e)?;
+    Ok(())
+}
+
 /// Viridis at five stops, linearly interpolated, for s in [0, 1].
 fn viridis(s: f64) -> RGBColor {
     const STOPS: [(f64, f64, f64); 5] = [
