@@ -36,6 +36,8 @@ fn a_coarse_mud_study_has_a_finite_order_and_its_error_falls_with_dx() {
         fine_vof_max_dt_s: 1e-4,
         dt_rule: compare::converge::DtRule::Scaled,
         quiet: true,
+        jobs: 1,
+        mode: compare::jobs::Mode::Run,
     };
     let s = compare::converge::run(&opts).expect("the study runs");
     assert_eq!(s.levels.len(), 4);

@@ -136,6 +136,8 @@ enum Command {
         dt_rule: compare::converge::DtRule,
         #[arg(long)]
         quiet: bool,
+        #[command(flatten)]
+        jobs: JobArgs,
     },
     /// Sensitivity of a scene to its parameters: the base run and one run per --vary factor
     /// (each parameter alone), the elasticities d ln q / d ln p of the front at each output
@@ -283,6 +285,7 @@ fn main() -> ExitCode {
             fine_max_dt,
             dt_rule,
             quiet,
+            jobs,
         } => converge(ConvergeArgs {
             scene,
             dx,
@@ -294,6 +297,7 @@ fn main() -> ExitCode {
             fine_max_dt,
             dt_rule,
             quiet,
+            jobs,
         }),
         Command::Sensitivity {
             scene,
@@ -405,6 +409,7 @@ struct ConvergeArgs {
     fine_max_dt: f64,
     dt_rule: compare::converge::DtRule,
     quiet: bool,
+    jobs: JobArgs,
 }
 
 /// `compare converge`: checks the sizes, runs the study and prints its report.
@@ -420,7 +425,13 @@ fn converge(args: ConvergeArgs) -> ExitCode {
         fine_max_dt,
         dt_rule,
         quiet,
+        jobs,
     } = args;
+    if jobs.jobs == 0 {
+        eprintln!("error: --jobs = 0 is not allowed: give at least 1");
+        return ExitCode::from(2);
+    }
+    let mode = jobs.mode();
     let run = || -> Result<compare::converge::Study, String> {
         let scene = isph::Scene::from_file(&scene).map_err(|e| e.to_string())?;
         for (name, list) in [("--dx", &dx), ("--cell", &cell)] {
@@ -437,7 +448,13 @@ fn converge(args: ConvergeArgs) -> ExitCode {
             },
         )
         .map_err(|e| e.to_string())?;
-        let out = out.unwrap_or_else(|| PathBuf::from("runs/converge").join(&scene.name));
+        let gathered = match &mode {
+            compare::jobs::Mode::Gather(dir) => Some(dir.clone()),
+            _ => None,
+        };
+        let out = out
+            .or(gathered)
+            .unwrap_or_else(|| PathBuf::from("runs/converge").join(&scene.name));
         let opts = compare::converge::Options {
             scene,
             dx_m: dx,
@@ -449,10 +466,16 @@ fn converge(args: ConvergeArgs) -> ExitCode {
             fine_vof_max_dt_s: fine_max_dt,
             dt_rule,
             quiet,
+            jobs: jobs.jobs,
+            mode: mode.clone(),
         };
         compare::converge::run(&opts).map_err(|e| e.to_string())
     };
     match run() {
+        Ok(s) if !s.plan.is_empty() => {
+            println!("plan: {} runs", s.plan.len());
+            ExitCode::SUCCESS
+        }
         Ok(s) => {
             print!("{}", std::fs::read_to_string(&s.report).unwrap_or_default());
             println!("report: {}", s.report.display());

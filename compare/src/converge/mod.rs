@@ -19,15 +19,16 @@
 //! dt proportional to h, the measured order is min(p_space, 1), not p_space alone: a slope
 //! above 1 would need dt proportional to h^p.
 
+mod levels;
 mod report;
 
 use crate::gci::{log_slope, richardson};
+use crate::jobs::Mode;
 use crate::profile::read_surface;
 use crate::quantity::{SurfaceAt, SurfaceQuantity, FUNCTIONALS, NORMS, RMS_VS_OWN_FINEST, RMS_VS_VOF_FINEST};
 use crate::table::{err, f64_column};
 use crate::vof::VofMode;
 use crate::CompareError;
-use isph::run::{apply_overrides, run_with, RunOptions};
 use isph::scene::TimeStep;
 use isph::Scene;
 use polars::prelude::*;
@@ -51,6 +52,11 @@ pub struct Options {
     /// How the time step follows h across the levels.
     pub dt_rule: DtRule,
     pub quiet: bool,
+    /// Concurrent ISPH levels (`crate::jobs`); the tables are identical for any count but for
+    /// their measured wall times.
+    pub jobs: usize,
+    /// Run the levels, write them as a job list, or read them from finished directories.
+    pub mode: Mode,
 }
 
 /// How the time step of a level follows its spacing or cell size h.
@@ -207,6 +213,8 @@ pub struct Study {
     pub slopes: Vec<SlopeRow>,
     pub figures: Vec<PathBuf>,
     pub report: PathBuf,
+    /// The job list of `--plan` (the study then has no levels and no report).
+    pub plan: Vec<String>,
 }
 
 fn say(opts: &Options, msg: &str) {
@@ -217,87 +225,6 @@ fn say(opts: &Options, msg: &str) {
 
 fn label(h: f64) -> String {
     format!("{:.3}mm", h * 1e3).replace('.', "p")
-}
-
-/// The ISPH level at spacing `dx`.
-fn isph_level(opts: &Options, dx: f64) -> Result<Level, CompareError> {
-    let mut scene = opts.scene.clone();
-    scene.numerics.time_step = isph_time_step(&opts.scene, dx, opts.dt_rule);
-    let dt = scene.numerics.time_step.reference_s();
-    let scene = apply_overrides(
-        scene,
-        &RunOptions {
-            dx_m: Some(dx),
-            t_end_s: None,
-            quiet: true,
-        },
-    )?;
-    let dir = opts.out.join("isph").join(label(dx));
-    say(opts, &format!("isph dx = {} mm, dt = {} ms", dx * 1e3, dt * 1e3));
-    let (s, _) = run_with(scene, &dir, opts.quiet)?;
-    Ok(Level {
-        solver: "isph".into(),
-        h_m: dx,
-        size: s.fluid_particles,
-        dt_s: dt,
-        steps: s.steps,
-        wall_s: s.wall_time_s,
-        source: "live".into(),
-        dir,
-    })
-}
-
-/// The VOF level at cell size `cell`: a committed reference made at that cell and step cap if
-/// there is one (and the mode allows), else a live interFoam run.
-fn vof_level(opts: &Options, cell: f64) -> Result<Level, CompareError> {
-    let mut scene = opts.scene.clone();
-    let max_dt = vof_max_dt(&scene, &opts.cells_m, cell, opts.dt_rule, opts.fine_vof_max_dt_s);
-    if let (Some(v), Some(dt)) = (scene.vof.as_mut(), max_dt) {
-        v.cell_m = cell;
-        v.max_dt_s = dt;
-    }
-    let dt = max_dt.unwrap_or(f64::NAN);
-    let committed = crate::vof::committed_at(&scene, &opts.data, cell)?;
-    let use_committed = match opts.vof {
-        VofMode::Committed => true,
-        VofMode::Live => false,
-        VofMode::Auto => committed.is_some() || openfoam_cases::locate().is_none(),
-    };
-    let r = if use_committed {
-        committed.ok_or_else(|| {
-            CompareError::Vof(format!(
-                "no committed VOF result of {} at {} mm cells and max dt {dt} s (--dt-rule {}) in {} \
-                 (and interFoam {})",
-                scene.name,
-                cell * 1e3,
-                opts.dt_rule.name(),
-                opts.data.join("reference").join(&scene.name).display(),
-                if openfoam_cases::locate().is_some() {
-                    "not asked for: --vof committed"
-                } else {
-                    "not on PATH"
-                }
-            ))
-        })?
-    } else {
-        let dir = opts.out.join("vof").join(label(cell));
-        say(
-            opts,
-            &format!("interFoam cell = {} mm, max dt = {} ms", cell * 1e3, dt * 1e3),
-        );
-        openfoam_cases::run::run(&scene, &dir, cell, opts.np).map_err(|e| CompareError::Vof(e.to_string()))?;
-        crate::vof::read_result(dir, "live")?
-    };
-    Ok(Level {
-        solver: "vof".into(),
-        h_m: cell,
-        size: r.cells,
-        dt_s: dt,
-        steps: r.time_steps,
-        wall_s: r.execution_time_s,
-        source: r.source.into(),
-        dir: r.dir,
-    })
 }
 
 /// Runs the study and writes `<out>/converge.md`, `levels.csv`, `errors.csv`, `orders.csv`,
@@ -319,12 +246,17 @@ pub fn run(opts: &Options) -> Result<Study, CompareError> {
             opts.scene.name
         )));
     }
-    let mut levels = Vec::new();
-    for &h in &dx {
-        levels.push(isph_level(opts, h)?);
-    }
-    for &c in &cells {
-        levels.push(vof_level(opts, c)?);
+    let (levels, plan) = levels::levels(opts, &dx, &cells)?;
+    if let Mode::Plan(_) = opts.mode {
+        return Ok(Study {
+            levels,
+            errors: Vec::new(),
+            orders: Vec::new(),
+            slopes: Vec::new(),
+            figures: Vec::new(),
+            report: PathBuf::new(),
+            plan,
+        });
     }
     let times: Vec<f64> = opts.scene.output.times_s.iter().copied().filter(|&t| t > 0.0).collect();
     let errors = measure(opts, &levels, &times);
@@ -345,6 +277,7 @@ pub fn run(opts: &Options) -> Result<Study, CompareError> {
         slopes,
         figures,
         report,
+        plan: Vec::new(),
     })
 }
 
