@@ -13,6 +13,8 @@ fn quick_reproduce_writes_report_figures_and_tables() {
         // the committed references: this test checks the harness, not OpenFOAM
         vof: compare::vof::VofMode::Committed,
         np: 1,
+        // the runs two at a time (compare::jobs); the serial path is --jobs 1's plain loop
+        jobs: 2,
     })
     .unwrap();
     let report = std::fs::read_to_string(&r.report).unwrap();

@@ -103,6 +103,10 @@ enum Command {
         quiet: bool,
         #[command(flatten)]
         vof: VofArgs,
+        /// Concurrent ISPH runs, each with max(1, cores / N) threads; tables identical to
+        /// --jobs 1.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
     },
     /// Convergence study of a scene: ISPH at each --dx, interFoam at each --cell (committed
     /// results where data/reference has them at that cell), errors against the finest VOF and
@@ -252,7 +256,12 @@ fn main() -> ExitCode {
             quick,
             quiet,
             vof,
+            jobs,
         } => {
+            if jobs == 0 {
+                eprintln!("error: --jobs = 0 is not allowed: give at least 1");
+                return ExitCode::from(2);
+            }
             let opts = compare::reproduce::Options {
                 out,
                 data,
@@ -260,6 +269,7 @@ fn main() -> ExitCode {
                 quiet,
                 vof: vof.vof,
                 np: vof.np.max(1),
+                jobs,
             };
             match compare::reproduce::reproduce(&opts) {
                 Ok(r) => {

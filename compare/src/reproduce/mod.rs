@@ -5,6 +5,7 @@
 
 pub mod bounds;
 mod report;
+mod runs;
 
 use crate::cases::{data_dir, water_front_cases, FrontCase};
 use crate::data::Dataset;
@@ -14,7 +15,7 @@ use crate::multiphase::LandslideComparison;
 use crate::plot::{xy_chart, Series, Style, PALETTE};
 use crate::quantity;
 use crate::CompareError;
-use isph::run::{apply_overrides, run_with, RunOptions, Summary};
+use isph::run::{apply_overrides, RunOptions, Summary};
 use isph::Scene;
 use std::path::{Path, PathBuf};
 
@@ -29,6 +30,8 @@ pub struct Options {
     pub vof: crate::vof::VofMode,
     /// MPI processes of a live interFoam run.
     pub np: usize,
+    /// Concurrent ISPH runs (`runs`); the tables are identical for any count.
+    pub jobs: usize,
 }
 
 /// The hydrostatic check of the report.
@@ -140,28 +143,25 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     // the markdown of the mud, gate and landslide sections, in order
     let mut sections = Vec::new();
 
+    // every ISPH run first, --jobs at a time
+    let ran = runs::run_all(opts, &data)?;
     // the tank at rest
-    say(opts, "running hydrostatic.toml");
-    let scene = load_scene(&data, "hydrostatic.toml", opts.quick)?;
-    let depth = 0.5;
-    let (s, sim) = run_with(scene, &opts.out.join("runs").join("hydrostatic"), opts.quiet)?;
-    let hydro = hydrostatic_check(&sim, depth);
-    summaries.push(s);
+    let hydro = ran.hydrostatic.clone();
+    summaries.push(ran.summary("hydrostatic.toml"));
 
     let mut water = Vec::new();
     for (k, case) in water_front_cases().into_iter().enumerate() {
-        let w = water_case(opts, &data, &case, k, &mut figures)?;
+        let w = water_case(opts, &data, &case, k, &ran, &mut figures)?;
         summaries.push(w.summary.clone());
         water.push(w);
     }
 
     // the mud dam break, paper case 4a
-    say(opts, "running dambreak_mud.toml");
     let scene = load_scene(&data, "dambreak_mud.toml", opts.quick)?;
     let run_dir = opts.out.join("runs").join("dambreak_mud");
     let mut vof_sources = Vec::new();
     let vof = vof_reference(opts, &data, &scene, "dambreak_mud", &mut vof_sources)?;
-    let (s, _) = run_with(scene.clone(), &run_dir, opts.quiet)?;
+    let s = ran.summary("dambreak_mud.toml");
     let mud = crate::mud::report(&data, &run_dir, &figs, &s, Some(&vof), Some(&scene))?;
     figures.extend(mud.figures);
     sections.push(mud.markdown);
@@ -172,12 +172,11 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     // mud under a gate, paper case 4b
     let mut profile_differences = Vec::new();
     for file in ["gate_submerged.toml", "gate_regular.toml"] {
-        say(opts, &format!("running {file}"));
         let scene = load_scene(&data, file, opts.quick)?;
         let name = scene.name.clone();
         let vof = vof_reference(opts, &data, &scene, &name, &mut vof_sources)?;
         let run_dir = opts.out.join("runs").join(&name);
-        let (s, _) = run_with(scene.clone(), &run_dir, opts.quiet)?;
+        let s = ran.summary(file);
         let g = crate::gate::report(&scene, &run_dir, &vof, &figs, &s)?;
         figures.extend(g.figures);
         sections.push(g.markdown);
@@ -195,11 +194,10 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         summaries.push(s);
     }
     // the submarine landslide, the paper's third case (issue 8), against multiphaseInterFoam
-    say(opts, "running multiphase/landslide.toml");
     let scene = load_scene(&data, "multiphase/landslide.toml", opts.quick)?;
     let vof = vof_reference(opts, &data, &scene, "landslide", &mut vof_sources)?;
-    let run_dir = opts.out.join("runs").join("landslide");
-    let (s, _) = run_with(scene.clone(), &run_dir, opts.quiet)?;
+    let run_dir = opts.out.join("runs").join(&scene.name);
+    let s = ran.summary("multiphase/landslide.toml");
     let l = crate::multiphase::landslide_report(&scene, &run_dir, &s, &vof, &figs, "figures/")?;
     figures.extend(l.figures);
     sections.push(l.markdown);
@@ -213,11 +211,10 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
 
     // wall pressure of a water impact against experiment and VOF (issue 22)
     let file = "dambreak_water_lobovsky.toml";
-    say(opts, &format!("running {file}"));
     let scene = load_scene(&data, file, opts.quick)?;
     let vof = vof_reference(opts, &data, &scene, &scene.name.clone(), &mut vof_sources)?;
     let run_dir = opts.out.join("runs").join(&scene.name);
-    let (s, _) = run_with(scene.clone(), &run_dir, opts.quiet)?;
+    let s = ran.summary(file);
     let imp = crate::loads::report(
         &scene.name,
         &scene.output.pressure_probes_m,
@@ -281,19 +278,19 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
     })
 }
 
-/// Runs one water dam break, draws its front figure and compares it with every reference.
+/// One water dam break of the runs: its front figure and its errors against every reference.
 fn water_case(
     opts: &Options,
     data: &Path,
     case: &FrontCase,
     k: usize,
+    ran: &runs::Ran,
     figures: &mut Vec<PathBuf>,
 ) -> Result<WaterCase, CompareError> {
-    say(opts, &format!("running {}", case.scene));
     let scene = load_scene(data, case.scene, opts.quick)?;
     let name = scene.name.clone();
     let run_dir = opts.out.join("runs").join(&name);
-    let (s, _) = run_with(scene, &run_dir, opts.quiet)?;
+    let s = ran.summary(case.scene);
     let z = case.nondim(&read_front(&run_dir)?);
     let (series, errors) = front_case(data, case, &z, &s, PALETTE[k % PALETTE.len()])?;
     let stem = opts.out.join("figures").join(format!("front_{name}"));

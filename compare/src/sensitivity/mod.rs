@@ -307,7 +307,8 @@ fn analyse(opts: &Options, p: &Prepared, runs: &Path) -> Result<Study, CompareEr
     report::write_csv(&rows, &csv)?;
     let reference = report::vof_reference(opts, p, runs, &isph[0], &times);
     let figures = report::tornado(p, &rows, &times)?;
-    let md = report::markdown(opts, p, &rows, &times, &reference, &figures);
+    let shear = report::shear_rates(&isph[0].dir, &times);
+    let md = report::markdown(opts, p, &rows, &times, &reference, &shear, &figures);
     let path = p.out.join("sensitivity.md");
     isph::output::write_atomic(&path, md.as_bytes())?;
     Ok(Study {

@@ -176,6 +176,93 @@ fn comparison(p: &Prepared, rows: &[Row], r: &Reference) -> String {
     s
 }
 
+/// The shear rates of a run's fluid particles at one output time (its fields/ VTU).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShearRates {
+    pub t_s: f64,
+    /// Median over the fluid particles [1/s].
+    pub median_1_s: f64,
+    /// 90th percentile [1/s].
+    pub p90_1_s: f64,
+    /// Fraction of the fluid particles above 1 1/s.
+    pub above_one: f64,
+}
+
+/// The shear rates of the run in `dir` at each of `times` that has a field file with
+/// `shear_rate_1_s`.
+pub fn shear_rates(dir: &Path, times: &[f64]) -> Vec<ShearRates> {
+    times
+        .iter()
+        .filter_map(|&t| {
+            let f = crate::fields::read_particles(&dir.join("fields").join(format!("t_{t:.4}.vtu"))).ok()?;
+            let mut g: Vec<f64> = f
+                .scalars
+                .get("shear_rate_1_s")?
+                .iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .collect();
+            if g.is_empty() {
+                return None;
+            }
+            g.sort_by(f64::total_cmp);
+            let at = |q: f64| g[((g.len() - 1) as f64 * q).round() as usize];
+            Some(ShearRates {
+                t_s: t,
+                median_1_s: at(0.5),
+                p90_1_s: at(0.9),
+                above_one: g.iter().filter(|&&x| x > 1.0).count() as f64 / g.len() as f64,
+            })
+        })
+        .collect()
+}
+
+/// The section on the base run's shear rates, which set the sign of the index's elasticity.
+fn shear_section(p: &Prepared, rates: &[ShearRates]) -> String {
+    let mut s = String::new();
+    if rates.is_empty() {
+        return s;
+    }
+    let _ = writeln!(
+        s,
+        "
+## Shear rates of the base run
+"
+    );
+    let law = match p.base.fluid.rheology {
+        isph::scene::Rheology::HerschelBulkley {
+            yield_stress_pa,
+            consistency_pa_sn,
+            index,
+            ..
+        } => Some((yield_stress_pa, consistency_pa_sn, index)),
+        _ => None,
+    };
+    if let Some((tau, k, n)) = law {
+        let _ = writeln!(
+            s,
+            "Herschel-Bulkley tau = tau_B + K gamma_dot^n with tau_B = {tau} Pa, K = {k} Pa s^n, n = {n}: \
+             d(K gamma_dot^n)/dn = K gamma_dot^n ln(gamma_dot), so a larger n stiffens the mud where \
+             gamma_dot > 1 1/s (a shorter front: a negative elasticity) and softens it where gamma_dot < 1 1/s. \
+             The fluid particles' shear rates (`shear_rate_1_s` of fields/):\n"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "| t [s] | median [1/s] | 90th percentile [1/s] | fraction > 1 1/s | K gamma_dot^n at the median [Pa] |"
+    );
+    let _ = writeln!(s, "|---:|---:|---:|---:|---:|");
+    for r in rates {
+        let viscous = law.map_or(f64::NAN, |(_, k, n)| k * r.median_1_s.powf(n));
+        let _ = writeln!(
+            s,
+            "| {} | {:.3} | {:.3} | {:.2} | {:.4} |",
+            r.t_s, r.median_1_s, r.p90_1_s, r.above_one, viscous
+        );
+    }
+    s
+}
+
 /// `sensitivity.md`.
 pub fn markdown(
     opts: &Options,
@@ -183,6 +270,7 @@ pub fn markdown(
     rows: &[Row],
     times: &[f64],
     reference: &Reference,
+    shear: &[ShearRates],
     figures: &[PathBuf],
 ) -> String {
     let mut s = String::new();
@@ -267,6 +355,7 @@ pub fn markdown(
     }
     let _ = writeln!(s, "\n## ISPH-VOF difference against the rheology's spread\n");
     s.push_str(&comparison(p, rows, reference));
+    s.push_str(&shear_section(p, shear));
     let _ = writeln!(s, "\n## Figures\n");
     for f in figures.iter().filter(|f| f.extension().is_some_and(|e| e == "png")) {
         let name = f
