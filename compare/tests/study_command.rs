@@ -148,6 +148,16 @@ fn a_coarse_study_has_finite_elasticities_and_jobs_and_gather_give_the_same_byte
     let back = std::fs::read_to_string(gathered.join("sensitivity.csv")).unwrap();
     assert!(back == csv, "--gather differs from the run:\n{csv}\n---\n{back}");
     assert!(!gathered.join("isph").exists(), "--gather ran something");
+    // --gather of runs made at another spacing: refused, exit 2
+    let s = scene();
+    let mut other = vec!["sensitivity", path(&s), "--vary", TWO[0], "--vary", TWO[1]];
+    other.extend(["--dx", "0.015", "--t-end", "0.2", "--quiet", "--gather", path(&serial)]);
+    let other_out = root.join("other");
+    other.extend(["--out", path(&other_out)]);
+    let o = compare(&other);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("dx = 0.012 m") && err.contains("0.015"), "{err}");
     // --gather where a run is missing: exit 2, naming its directory
     std::fs::remove_file(serial.join("isph/fluid.rheology.index_x1.1/summary.json")).unwrap();
     let o = sensitivity(&TWO, &root.join("missing"), &["--gather", path(&serial)]);

@@ -47,9 +47,25 @@ pub struct RunResult {
 }
 
 impl RunResult {
-    /// The run in `dir` (front.csv and summary.json).
-    pub fn read(dir: &Path) -> Result<RunResult, crate::CompareError> {
+    /// The run in `dir` (front.csv and summary.json); with `made_for`, an isph run must have
+    /// been made at that scene's spacing and end time (a gathered directory of another study
+    /// is refused, not compared).
+    pub fn read(dir: &Path, made_for: Option<&isph::Scene>) -> Result<RunResult, crate::CompareError> {
         let summary = crate::jobs::finished_summary(dir)?;
+        if let Some(scene) = made_for {
+            let n = &scene.numerics;
+            let same = |key: &str, want: f64| summary[key].as_f64().is_some_and(|v| (v - want).abs() <= 1e-9 * want);
+            if !same("dx_m", n.dx_m) || !same("t_end_s", n.t_end_s) {
+                return Err(crate::CompareError::BadInput(format!(
+                    "--gather: the run in {} was made at dx = {} m to t = {} s, the study asks dx = {} m to {} s",
+                    dir.display(),
+                    summary["dx_m"],
+                    summary["t_end_s"],
+                    n.dx_m,
+                    n.t_end_s
+                )));
+            }
+        }
         Ok(RunResult {
             dir: dir.to_path_buf(),
             front: read_front(dir)?,

@@ -273,7 +273,12 @@ fn analyse(opts: &Options, p: &Prepared, runs: &Path) -> Result<Study, CompareEr
     let read = |solver: &str| -> Result<Vec<RunResult>, CompareError> {
         p.variants
             .iter()
-            .map(|v| RunResult::read(&runs.join(solver).join(&v.label)))
+            .map(|v| {
+                RunResult::read(
+                    &runs.join(solver).join(&v.label),
+                    (solver == "isph").then_some(&v.scene),
+                )
+            })
             .collect()
     };
     let isph = read("isph")?;
