@@ -250,40 +250,7 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
-        Command::Reproduce {
-            out,
-            data,
-            quick,
-            quiet,
-            vof,
-            jobs,
-        } => {
-            if jobs == 0 {
-                eprintln!("error: --jobs = 0 is not allowed: give at least 1");
-                return ExitCode::from(2);
-            }
-            let opts = compare::reproduce::Options {
-                out,
-                data,
-                quick,
-                quiet,
-                vof: vof.vof,
-                np: vof.np.max(1),
-                jobs,
-            };
-            match compare::reproduce::reproduce(&opts) {
-                Ok(r) => {
-                    println!("report: {}", r.report.display());
-                    // a benchmark report, not a gate: a bound that no longer holds is said, not failed
-                    println!("{}", compare::reproduce::bounds::summary(&r.bounds));
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
-        }
+        cmd @ Command::Reproduce { .. } => reproduce(cmd),
         Command::Converge {
             scene,
             dx,
@@ -309,30 +276,7 @@ fn main() -> ExitCode {
             quiet,
             jobs,
         }),
-        Command::Sensitivity {
-            scene,
-            vary,
-            dx,
-            t_end,
-            vof,
-            np,
-            jobs,
-            out,
-            data,
-            quiet,
-        } => sensitivity(compare::sensitivity::Options {
-            scene,
-            vary,
-            dx_m: dx,
-            t_end_s: t_end,
-            vof,
-            np: np.max(1),
-            jobs: jobs.jobs,
-            out,
-            data: compare::cases::data_dir(data.as_deref()),
-            mode: jobs.mode(),
-            quiet,
-        }),
+        cmd @ Command::Sensitivity { .. } => sensitivity(sensitivity_options(cmd)),
         Command::Multiphase { out, data, quiet, vof } => {
             let opts = compare::multiphase::Options {
                 out,
@@ -523,5 +467,77 @@ fn sensitivity(opts: compare::sensitivity::Options) -> ExitCode {
             ExitCode::SUCCESS
         }
         Err(e) => failure(&e),
+    }
+}
+
+/// `compare reproduce`: runs the report and prints its bounds' summary.
+fn reproduce(cmd: Command) -> ExitCode {
+    let Command::Reproduce {
+        out,
+        data,
+        quick,
+        quiet,
+        vof,
+        jobs,
+    } = cmd
+    else {
+        unreachable!("called with Command::Reproduce")
+    };
+    if jobs == 0 {
+        eprintln!("error: --jobs = 0 is not allowed: give at least 1");
+        return ExitCode::from(2);
+    }
+    let opts = compare::reproduce::Options {
+        out,
+        data,
+        quick,
+        quiet,
+        vof: vof.vof,
+        np: vof.np.max(1),
+        jobs,
+    };
+    match compare::reproduce::reproduce(&opts) {
+        Ok(r) => {
+            println!("report: {}", r.report.display());
+            // a benchmark report, not a gate: a bound that no longer holds is said, not failed
+            println!("{}", compare::reproduce::bounds::summary(&r.bounds));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The options of `compare sensitivity`.
+fn sensitivity_options(cmd: Command) -> compare::sensitivity::Options {
+    let Command::Sensitivity {
+        scene,
+        vary,
+        dx,
+        t_end,
+        vof,
+        np,
+        jobs,
+        out,
+        data,
+        quiet,
+    } = cmd
+    else {
+        unreachable!("called with Command::Sensitivity")
+    };
+    compare::sensitivity::Options {
+        scene,
+        vary,
+        dx_m: dx,
+        t_end_s: t_end,
+        vof,
+        np: np.max(1),
+        jobs: jobs.jobs,
+        out,
+        data: compare::cases::data_dir(data.as_deref()),
+        mode: jobs.mode(),
+        quiet,
     }
 }

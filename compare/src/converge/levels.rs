@@ -27,7 +27,7 @@ enum VofLevel {
     Live {
         h_m: f64,
         dt_s: f64,
-        scene: Scene,
+        scene: Box<Scene>,
         dir: PathBuf,
     },
 }
@@ -73,7 +73,7 @@ fn vof_plan(opts: &Options, runs: &Path, cell: f64) -> Result<VofLevel, CompareE
             h_m: cell,
             dt_s: dt,
             dir: runs.join("vof").join(label(cell)),
-            scene,
+            scene: Box::new(scene),
         });
     }
     let r = committed.ok_or_else(|| {
