@@ -257,14 +257,15 @@ fn plan(opts: &Options, p: &Prepared, file: &Path) -> Result<Study, CompareError
     })
 }
 
-/// The output times of the study: the scene's after 0, and its end time.
+/// The output times of the study: the scene's after 0 (where a VOF reference has its
+/// surfaces too), or its end time if it has none (a run shortened by --t-end).
 pub fn times(scene: &Scene) -> Vec<f64> {
-    let t_end = scene.numerics.t_end_s;
-    let mut t: Vec<f64> = scene.output.times_s.iter().copied().filter(|&t| t > 0.0).collect();
-    if t.last().is_none_or(|&l| l < t_end * (1.0 - 1e-9)) {
-        t.push(t_end);
+    let t: Vec<f64> = scene.output.times_s.iter().copied().filter(|&t| t > 0.0).collect();
+    if t.is_empty() {
+        vec![scene.numerics.t_end_s]
+    } else {
+        t
     }
-    t
 }
 
 /// Reads the runs under `runs` and writes the table, the figure and the report into the study's

@@ -105,6 +105,10 @@ fn num(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".into(), |x| format!("{x:.digits$}"))
 }
 
+/// Below this |elasticity| a parameter is taken not to move the front (a front held by a wall,
+/// or a parameter without effect): no equivalent change is stated.
+const MIN_ELASTICITY: f64 = 1e-3;
+
 /// The parameter change that by elasticity `e` moves ISPH's front from `isph` to `vof`:
 /// exp(ln(vof / isph) / e) - 1.
 pub fn equivalent_change(isph: f64, vof: f64, e: f64) -> Option<f64> {
@@ -130,7 +134,13 @@ fn comparison(p: &Prepared, rows: &[Row], r: &Reference) -> String {
             let Some(e) = base_elasticity(rows, &vary.path, FRONT, t) else {
                 continue;
             };
-            if let Some(c) = equivalent_change(i, v, e) {
+            if e.abs() < MIN_ELASTICITY {
+                let _ = writeln!(
+                    s,
+                    "- `{}` does not move the front (elasticity {e:.1e}): no change of it explains the difference",
+                    vary.path
+                );
+            } else if let Some(c) = equivalent_change(i, v, e) {
                 let _ = writeln!(
                     s,
                     "- the {:.1} mm front difference equals a {:+.1} % change of `{}` (front elasticity {e:.3}: \
