@@ -2,7 +2,8 @@
 //! user runs them: the command line, its exit codes and files. Here rather than in tests/
 //! because only this crate's tests get the `compare` binary (`CARGO_BIN_EXE_compare`).
 //!
-//! Coarse and short (the mud dam break at 12-15 mm spacing to 0.2 s, about 1 s a run): these
+//! Coarse and short (the mud dam break at 12-15 mm spacing to 0.2 s, about 1 s a run; the arrest
+//! scene at 15 mm until it stops, about 10 s a run): these
 //! check the harness, not the physics; docs/validation.md has the study at the scene's spacing.
 
 use std::path::{Path, PathBuf};
@@ -255,4 +256,42 @@ fn converge_with_two_jobs_plan_and_gather_gives_the_serial_tables() {
     let o = study(&gathered, &["--gather", path(&serial)]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(errors(&serial), errors(&gathered));
+}
+
+#[test]
+fn with_output_arrest_the_runout_has_rows_and_a_negative_elasticity_to_the_yield_stress() {
+    // the arrest scene at 15 mm (about 230 particles) until the mud stops (2.2 s measured), one
+    // factor: the elasticity one-sided against the base on both rows (measured -0.56)
+    let out = scratch("arrest").join("study");
+    let s = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/dambreak_mud_arrest.toml");
+    let o = compare(&[
+        "sensitivity",
+        path(&s),
+        "--vary",
+        "fluid.rheology.yield_stress_pa=1.25",
+        "--dx",
+        "0.015",
+        "--jobs",
+        "2",
+        "--quiet",
+        "--out",
+        path(&out),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("sensitivity.csv")).unwrap();
+    let runout: Vec<Vec<String>> = rows(&csv).into_iter().filter(|r| r[2] == "runout_m").collect();
+    assert_eq!(runout.len(), 2, "{csv}");
+    let num = |r: &Vec<String>, k: usize| r[k].parse::<f64>().unwrap_or(f64::NAN);
+    let (base, stiffer) = (&runout[0], &runout[1]);
+    assert_eq!((base[1].as_str(), stiffer[1].as_str()), ("1.0", "1.25"));
+    for r in &runout {
+        assert!(num(r, 3) > 0.5, "an arrest time: {r:?}");
+        assert!(num(r, 4) > 1.0 && num(r, 4) < 2.0, "a runout inside the flume: {r:?}");
+    }
+    assert!(
+        num(stiffer, 4) < num(base, 4),
+        "a 25 % higher yield stress must stop sooner: {runout:?}"
+    );
+    let e = num(base, 5);
+    assert!(e < 0.0 && e == num(stiffer, 5), "{runout:?}");
 }
