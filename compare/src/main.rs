@@ -28,6 +28,32 @@ struct VofArgs {
     np: usize,
 }
 
+/// How a study runs its independent runs.
+#[derive(clap::Args)]
+struct JobArgs {
+    /// Concurrent runs, each with max(1, cores / N) threads; results identical to --jobs 1.
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+    /// Write the study's runs as a job list to FILE (one shell command a line, for GNU parallel
+    /// or a SLURM array) and the scene files they need under the output directory; run nothing.
+    #[arg(long, value_name = "FILE", conflicts_with = "gather")]
+    plan: Option<PathBuf>,
+    /// Build the report from the finished run directories under DIR (a plan's output
+    /// directory); run nothing.
+    #[arg(long, value_name = "DIR")]
+    gather: Option<PathBuf>,
+}
+
+impl JobArgs {
+    fn mode(&self) -> compare::jobs::Mode {
+        match (&self.plan, &self.gather) {
+            (Some(f), _) => compare::jobs::Mode::Plan(f.clone()),
+            (None, Some(d)) => compare::jobs::Mode::Gather(d.clone()),
+            (None, None) => compare::jobs::Mode::Run,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// The CI gate: runs the gate scenes at 1.5 times their spacing (default: every scene the
@@ -77,6 +103,10 @@ enum Command {
         quiet: bool,
         #[command(flatten)]
         vof: VofArgs,
+        /// Concurrent ISPH runs, each with max(1, cores / N) threads; tables identical to
+        /// --jobs 1.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
     },
     /// Convergence study of a scene: ISPH at each --dx, interFoam at each --cell (committed
     /// results where data/reference has them at that cell), errors against the finest VOF and
@@ -108,6 +138,43 @@ enum Command {
         /// scene's at every level.
         #[arg(long = "dt-rule", value_enum, default_value_t = compare::converge::DtRule::Scaled)]
         dt_rule: compare::converge::DtRule,
+        #[arg(long)]
+        quiet: bool,
+        #[command(flatten)]
+        jobs: JobArgs,
+    },
+    /// Sensitivity of a scene to its parameters: the base run and one run per --vary factor
+    /// (each parameter alone), the elasticities d ln q / d ln p of the front at each output
+    /// time, of the runout (with output.arrest) and of the free surface; writes
+    /// <out>/sensitivity.csv, sensitivity.md and tornado.png. Exits 2 on bad input, having run
+    /// nothing.
+    Sensitivity {
+        scene: PathBuf,
+        /// <field path>=<factor>,<factor>: scale the scene's numeric field at that TOML path by
+        /// each factor, e.g. fluid.rheology.yield_stress_pa=0.8,1.25 (repeat for several).
+        #[arg(long = "vary", required = true)]
+        vary: Vec<String>,
+        /// Particle spacing of every run [m], overriding numerics.dx_m.
+        #[arg(long)]
+        dx: Option<f64>,
+        /// End time of every run [s], overriding the scene's (later output times are dropped).
+        #[arg(long = "t-end")]
+        t_end: Option<f64>,
+        /// VOF: `live` runs interFoam for every variant (one after another), `committed` (the
+        /// default) compares with the committed base reference only, `auto` is live when
+        /// interFoam is on PATH.
+        #[arg(long, value_enum, default_value_t = compare::vof::VofMode::Committed)]
+        vof: compare::vof::VofMode,
+        /// MPI processes of a live OpenFOAM run (at least 1).
+        #[arg(long, default_value_t = 2)]
+        np: usize,
+        #[command(flatten)]
+        jobs: JobArgs,
+        /// Output directory [default: runs/sensitivity/<scene name>; with --gather, its DIR].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        data: Option<PathBuf>,
         #[arg(long)]
         quiet: bool,
     },
@@ -183,34 +250,7 @@ fn main() -> ExitCode {
                 ExitCode::FAILURE
             }
         },
-        Command::Reproduce {
-            out,
-            data,
-            quick,
-            quiet,
-            vof,
-        } => {
-            let opts = compare::reproduce::Options {
-                out,
-                data,
-                quick,
-                quiet,
-                vof: vof.vof,
-                np: vof.np.max(1),
-            };
-            match compare::reproduce::reproduce(&opts) {
-                Ok(r) => {
-                    println!("report: {}", r.report.display());
-                    // a benchmark report, not a gate: a bound that no longer holds is said, not failed
-                    println!("{}", compare::reproduce::bounds::summary(&r.bounds));
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::FAILURE
-                }
-            }
-        }
+        cmd @ Command::Reproduce { .. } => reproduce(cmd),
         Command::Converge {
             scene,
             dx,
@@ -222,6 +262,7 @@ fn main() -> ExitCode {
             fine_max_dt,
             dt_rule,
             quiet,
+            jobs,
         } => converge(ConvergeArgs {
             scene,
             dx,
@@ -233,7 +274,9 @@ fn main() -> ExitCode {
             fine_max_dt,
             dt_rule,
             quiet,
+            jobs,
         }),
+        cmd @ Command::Sensitivity { .. } => sensitivity(sensitivity_options(cmd)),
         Command::Multiphase { out, data, quiet, vof } => {
             let opts = compare::multiphase::Options {
                 out,
@@ -320,6 +363,7 @@ struct ConvergeArgs {
     fine_max_dt: f64,
     dt_rule: compare::converge::DtRule,
     quiet: bool,
+    jobs: JobArgs,
 }
 
 /// `compare converge`: checks the sizes, runs the study and prints its report.
@@ -335,7 +379,13 @@ fn converge(args: ConvergeArgs) -> ExitCode {
         fine_max_dt,
         dt_rule,
         quiet,
+        jobs,
     } = args;
+    if jobs.jobs == 0 {
+        eprintln!("error: --jobs = 0 is not allowed: give at least 1");
+        return ExitCode::from(2);
+    }
+    let mode = jobs.mode();
     let run = || -> Result<compare::converge::Study, String> {
         let scene = isph::Scene::from_file(&scene).map_err(|e| e.to_string())?;
         for (name, list) in [("--dx", &dx), ("--cell", &cell)] {
@@ -352,7 +402,13 @@ fn converge(args: ConvergeArgs) -> ExitCode {
             },
         )
         .map_err(|e| e.to_string())?;
-        let out = out.unwrap_or_else(|| PathBuf::from("runs/converge").join(&scene.name));
+        let gathered = match &mode {
+            compare::jobs::Mode::Gather(dir) => Some(dir.clone()),
+            _ => None,
+        };
+        let out = out
+            .or(gathered)
+            .unwrap_or_else(|| PathBuf::from("runs/converge").join(&scene.name));
         let opts = compare::converge::Options {
             scene,
             dx_m: dx,
@@ -364,10 +420,16 @@ fn converge(args: ConvergeArgs) -> ExitCode {
             fine_vof_max_dt_s: fine_max_dt,
             dt_rule,
             quiet,
+            jobs: jobs.jobs,
+            mode: mode.clone(),
         };
         compare::converge::run(&opts).map_err(|e| e.to_string())
     };
     match run() {
+        Ok(s) if !s.plan.is_empty() => {
+            println!("plan: {} runs", s.plan.len());
+            ExitCode::SUCCESS
+        }
         Ok(s) => {
             print!("{}", std::fs::read_to_string(&s.report).unwrap_or_default());
             println!("report: {}", s.report.display());
@@ -377,5 +439,105 @@ fn converge(args: ConvergeArgs) -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+/// The exit code of a study's error: 2 for bad input (nothing ran), 1 otherwise.
+fn failure(e: &compare::CompareError) -> ExitCode {
+    eprintln!("error: {e}");
+    match e {
+        compare::CompareError::BadInput(_) => ExitCode::from(2),
+        _ => ExitCode::FAILURE,
+    }
+}
+
+/// `compare sensitivity`: runs, plans or gathers the study and prints its report.
+fn sensitivity(opts: compare::sensitivity::Options) -> ExitCode {
+    match compare::sensitivity::run(&opts) {
+        Ok(s) if s.report.is_none() => {
+            if let compare::jobs::Mode::Plan(file) = &opts.mode {
+                println!("plan: {} runs in {}", s.plan.len(), file.display());
+            }
+            ExitCode::SUCCESS
+        }
+        Ok(s) => {
+            let report = s.report.unwrap_or_default();
+            print!("{}", std::fs::read_to_string(&report).unwrap_or_default());
+            println!("report: {}", report.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => failure(&e),
+    }
+}
+
+/// `compare reproduce`: runs the report and prints its bounds' summary.
+fn reproduce(cmd: Command) -> ExitCode {
+    let Command::Reproduce {
+        out,
+        data,
+        quick,
+        quiet,
+        vof,
+        jobs,
+    } = cmd
+    else {
+        unreachable!("called with Command::Reproduce")
+    };
+    if jobs == 0 {
+        eprintln!("error: --jobs = 0 is not allowed: give at least 1");
+        return ExitCode::from(2);
+    }
+    let opts = compare::reproduce::Options {
+        out,
+        data,
+        quick,
+        quiet,
+        vof: vof.vof,
+        np: vof.np.max(1),
+        jobs,
+    };
+    match compare::reproduce::reproduce(&opts) {
+        Ok(r) => {
+            println!("report: {}", r.report.display());
+            // a benchmark report, not a gate: a bound that no longer holds is said, not failed
+            println!("{}", compare::reproduce::bounds::summary(&r.bounds));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The options of `compare sensitivity`.
+fn sensitivity_options(cmd: Command) -> compare::sensitivity::Options {
+    let Command::Sensitivity {
+        scene,
+        vary,
+        dx,
+        t_end,
+        vof,
+        np,
+        jobs,
+        out,
+        data,
+        quiet,
+    } = cmd
+    else {
+        unreachable!("called with Command::Sensitivity")
+    };
+    compare::sensitivity::Options {
+        scene,
+        vary,
+        dx_m: dx,
+        t_end_s: t_end,
+        vof,
+        np: np.max(1),
+        jobs: jobs.jobs,
+        out,
+        data: compare::cases::data_dir(data.as_deref()),
+        mode: jobs.mode(),
+        quiet,
     }
 }
