@@ -19,11 +19,13 @@
 //!   (`--plan`) or read back from their directories (`--gather`);
 //! - the cases: `cases` (the validation cases: scene, scales, references), `mud` (paper case
 //!   4a), `gate` (paper case 4b, surface differences), `loads` (wall pressure at probes against
-//!   an experiment's sensors, wall-force histories);
+//!   an experiment's sensors, wall-force histories), `arrest` (runout at arrest over spacing,
+//!   both solvers, against the Coussot et al. 1996 arrested shape);
 //! - readers and helpers: `data` (CSV with `#` provenance lines), `fields` (particles from VTU),
 //!   `front` (front histories and their errors), `profile` (free-surface elevation, RMS
 //!   differences, isoline distances), `vof` (live or committed VOF reference), `plot` (figures).
 
+pub mod arrest;
 pub mod cases;
 pub mod ci_gate;
 pub mod converge;

@@ -178,6 +178,22 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Runout at arrest over spacing, from finished runs of a scene with `output.arrest`
+    /// (`isph run <scene> --dx ...`, `openfoam_cases run <scene> --cell ...`): each solver's
+    /// runout per level with its order and GCI, the two against each other, the arrested
+    /// surfaces against the Coussot et al. (1996) shape, the lower bound. Writes <out>/arrest.md,
+    /// runout.csv and two figures; exits 2 on bad input.
+    Arrest {
+        scene: PathBuf,
+        /// isph run directories, one per spacing.
+        #[arg(long, num_args = 1..)]
+        isph: Vec<PathBuf>,
+        /// openfoam_cases run directories, one per cell size.
+        #[arg(long, num_args = 1..)]
+        vof: Vec<PathBuf>,
+        #[arg(long, default_value = "runs/arrest")]
+        out: PathBuf,
+    },
     /// Runs the multi-phase scenes (data/scenes/multiphase/: lock exchange, landslide) and writes
     /// <out>/multiphase.md with figures (about 10 minutes on 2 cores).
     Multiphase {
@@ -277,6 +293,7 @@ fn main() -> ExitCode {
             jobs,
         }),
         cmd @ Command::Sensitivity { .. } => sensitivity(sensitivity_options(cmd)),
+        Command::Arrest { scene, isph, vof, out } => arrest(&scene, &isph, &vof, &out),
         Command::Multiphase { out, data, quiet, vof } => {
             let opts = compare::multiphase::Options {
                 out,
@@ -539,5 +556,26 @@ fn sensitivity_options(cmd: Command) -> compare::sensitivity::Options {
         data: compare::cases::data_dir(data.as_deref()),
         mode: jobs.mode(),
         quiet,
+    }
+}
+
+/// `compare arrest`: the runout study's report from finished run directories.
+fn arrest(scene: &std::path::Path, isph: &[PathBuf], vof: &[PathBuf], out: &std::path::Path) -> ExitCode {
+    let scene = match isph::Scene::from_file(scene) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    match compare::arrest::report(&scene, isph, vof, out) {
+        Ok(rep) => {
+            print!("{}", compare::arrest::markdown(&rep));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
     }
 }
