@@ -145,12 +145,36 @@ fn the_mud_stops_in_the_long_flume_beyond_the_analytic_bound() {
     // Coussot, Proust & Ancey (1996) shallow-layer arrested shape holding the reservoir's
     // volume: 1.170 m, a lower bound (inertia carries the mud further); the 4 m flume's end
     // must not be reached (its fluid would pile against it, not stop)
-    assert!(runout > 1.170 && runout < 3.9, "runout {runout} m");
+    let bound = compare::arrest::CoussotShape::of_scene(&scene).unwrap().runout_m;
+    assert!((bound - 1.170).abs() < 1e-3, "Coussot runout {bound} m");
+    assert!(runout > bound && runout < 3.9, "runout {runout} m");
     let front = read_front(&out).unwrap();
     let last = front.last().unwrap();
     assert!(
         (last.1 - runout).abs() < 1e-3,
         "front at the end {} m, runout {runout} m",
         last.1
+    );
+    // `compare arrest` against the committed interFoam level at 10 mm (data/reference)
+    let vof = data().join("reference").join("dambreak_mud_arrest").join("cell_10mm");
+    let rep = compare::arrest::report(&scene, &[out.clone()], &[vof], &scratch("mud-arrest-report")).unwrap();
+    let v = rep.vof.finest().and_then(|l| l.runout_m).unwrap();
+    eprintln!(
+        "runout ISPH 9 mm {runout:.4} m, VOF 10 mm {v:.4} m ({:+.2} %), surfaces {:.2} mm RMS apart",
+        100.0 * rep.finest_difference,
+        1e3 * rep.surface_rms_m[0]
+    );
+    // measured: ISPH 1.770 m, VOF 1.798 m, 1.6 % apart; 3 % is the agreement issue 21 asks of
+    // the finest levels (at 4 / 5 mm they are 3.3 % apart, docs/validation.md): at these coarse
+    // levels both solvers lose about as much of the tongue
+    assert!(rep.finest_difference.abs() < 0.03, "runouts {runout} and {v} m");
+    assert!(v > bound, "VOF runout {v} m");
+    // the arrested surfaces over the shorter runout, measured 1.9 mm RMS at 4 / 5 mm and XXX
+    // here; 5 mm is about half the 9-10 mm spacing, the largest lattice and staircase
+    // difference the two can have
+    assert!(
+        rep.surface_rms_m[0] < 5e-3,
+        "surfaces {} m RMS apart",
+        rep.surface_rms_m[0]
     );
 }
