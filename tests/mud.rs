@@ -169,9 +169,9 @@ fn the_mud_stops_in_the_long_flume_beyond_the_analytic_bound() {
     // levels both solvers lose about as much of the tongue
     assert!(rep.finest_difference.abs() < 0.03, "runouts {runout} and {v} m");
     assert!(v > bound, "VOF runout {v} m");
-    // the arrested surfaces over the shorter runout, measured 1.9 mm RMS at 4 / 5 mm and XXX
-    // here; 5 mm is about half the 9-10 mm spacing, the largest lattice and staircase
-    // difference the two can have
+    // the arrested surfaces over the shorter runout: measured 1.39 mm RMS here (1.9 mm at
+    // 4 / 5 mm); the bound, 5 mm, is about half the 9-10 mm spacing, the largest difference the
+    // particle lattice and the VOF's staircase isoline can make without the shapes differing
     assert!(
         rep.surface_rms_m[0] < 5e-3,
         "surfaces {} m RMS apart",
