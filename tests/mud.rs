@@ -157,7 +157,13 @@ fn the_mud_stops_in_the_long_flume_beyond_the_analytic_bound() {
     );
     // `compare arrest` against the committed interFoam level at 10 mm (data/reference)
     let vof = data().join("reference").join("dambreak_mud_arrest").join("cell_10mm");
-    let rep = compare::arrest::report(&scene, &[out.clone()], &[vof], &scratch("mud-arrest-report")).unwrap();
+    let rep = compare::arrest::report(
+        &scene,
+        std::slice::from_ref(&out),
+        &[vof],
+        &scratch("mud-arrest-report"),
+    )
+    .unwrap();
     let v = rep.vof.finest().and_then(|l| l.runout_m).unwrap();
     eprintln!(
         "runout ISPH 9 mm {runout:.4} m, VOF 10 mm {v:.4} m ({:+.2} %), surfaces {:.2} mm RMS apart",

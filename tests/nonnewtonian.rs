@@ -77,8 +77,11 @@ fn time_averaged_profile(scene: Scene, t_avg: f64) -> (Vec<(f64, f64, f64)>, Sim
     (rows.remove(0), sim)
 }
 
-/// [`time_averaged_profile`] over each of the time windows `[t0, t1)` [s] separately.
-fn windowed_profiles(scene: Scene, windows: &[(f64, f64)]) -> (Vec<Vec<(f64, f64, f64)>>, Simulation) {
+/// (|y| [m], u [m/s], samples) of every row of a time-averaged profile.
+type RowProfile = Vec<(f64, f64, f64)>;
+
+/// [`time_averaged_profile`] over each of the time windows `[t0, t1]` [s] separately.
+fn windowed_profiles(scene: Scene, windows: &[(f64, f64)]) -> (Vec<RowProfile>, Simulation) {
     let (dx, t_end) = (scene.numerics.dx_m, scene.numerics.t_end_s);
     let rows = (H / dx).round() as usize;
     let mut acc = vec![vec![(0.0, 0.0, 0.0); rows]; windows.len()];
