@@ -372,6 +372,15 @@ fn draw(rep: &ArrestReport, out: &Path) -> Result<(), CompareError> {
     Ok(())
 }
 
+/// A length in mm with one decimal, or "none" where a solver gave no surface.
+fn mm(v_m: f64) -> String {
+    if v_m.is_finite() {
+        format!("{:.1} mm", 1e3 * v_m)
+    } else {
+        "none".into()
+    }
+}
+
 /// The report's markdown: levels, order and GCI per solver, the two solvers against each other
 /// and against the lower bound, in plain sentences.
 pub fn markdown(rep: &ArrestReport) -> String {
@@ -396,7 +405,7 @@ pub fn markdown(rep: &ArrestReport) -> String {
         );
     }
     s.push('\n');
-    for st in [&rep.isph, &rep.vof] {
+    for st in [&rep.isph, &rep.vof].into_iter().filter(|st| !st.levels.is_empty()) {
         let verdict = match &st.richardson {
             Some(r) if r.extrapolated.is_finite() => format!(
                 "{}: {} (GCI band of the finest level {:.1} mm)",
@@ -425,11 +434,15 @@ pub fn markdown(rep: &ArrestReport) -> String {
             }
         );
     }
-    let _ = writeln!(
-        s,
-        "- Finest levels: the VOF's runout is {:+.1} % of its own value away from ISPH's (issue 21 asks for 3 %).",
-        100.0 * rep.finest_difference
-    );
+    if rep.finest_difference.is_finite() {
+        let _ = writeln!(
+            s,
+            "- Finest levels: the VOF's runout is {:+.1} % of its own value away from ISPH's (issue 21 asks for 3 %).",
+            100.0 * rep.finest_difference
+        );
+    } else {
+        s.push_str("- Finest levels: one of the solvers has no level that stopped, so no comparison.\n");
+    }
     let (ei, ev) = (
         rep.isph.richardson.as_ref().map_or(f64::NAN, |r| r.extrapolated),
         rep.vof.richardson.as_ref().map_or(f64::NAN, |r| r.extrapolated),
@@ -448,14 +461,14 @@ pub fn markdown(rep: &ArrestReport) -> String {
     }
     let _ = writeln!(
         s,
-        "- Arrested surfaces of the finest levels, RMS: ISPH against VOF {:.1} mm over x = {:.2}-{:.3} m (the shorter runout); against the Coussot shape over x = {:.2}-{:.3} m, ISPH {:.1} mm and VOF {:.1} mm (the shape is the steepest profile the yield stress can hold, so a mass that inertia spread further rests flatter).",
-        1e3 * rep.surface_rms_m[0],
+        "- Arrested surfaces of the finest levels, RMS: ISPH against VOF {} over x = {:.2}-{:.3} m (the shorter runout); against the Coussot shape over x = {:.2}-{:.3} m, ISPH {} and VOF {} (the shape is the steepest profile the yield stress can hold, so a mass that inertia spread further rests flatter).",
+        mm(rep.surface_rms_m[0]),
         rep.shape.back_wall_m,
         rep.finest_common_m(),
         rep.shape.back_wall_m,
         rep.shape.runout_m,
-        1e3 * rep.surface_rms_m[1],
-        1e3 * rep.surface_rms_m[2]
+        mm(rep.surface_rms_m[1]),
+        mm(rep.surface_rms_m[2])
     );
     s.push_str("\n![arrested surfaces](arrest_surfaces.png)\n\n![runout over spacing](runout_convergence.png)\n");
     s
