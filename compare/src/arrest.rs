@@ -207,11 +207,16 @@ impl SolverStudy {
         self.levels.iter().find(|l| l.runout_m.is_some())
     }
 
+    /// The runout of the finest level that stopped [m] (NaN if none did).
+    pub fn finest_runout_m(&self) -> f64 {
+        self.finest().and_then(|l| l.runout_m).unwrap_or(f64::NAN)
+    }
+
     /// Absolute GCI band of the finest level [m]: NaN without three levels in the asymptotic
     /// range (outside it a GCI says nothing, Celik et al. 2008).
     pub fn gci_band_m(&self) -> f64 {
-        match (self.richardson.as_ref(), self.finest().and_then(|l| l.runout_m)) {
-            (Some(r), Some(x)) if r.extrapolated.is_finite() => r.gci_fine * x,
+        match self.richardson.as_ref() {
+            Some(r) if r.extrapolated.is_finite() => r.gci_fine * self.finest_runout_m(),
             _ => f64::NAN,
         }
     }
@@ -234,8 +239,7 @@ pub struct ArrestReport {
 impl ArrestReport {
     /// The shorter of the two finest runouts [m].
     pub fn finest_common_m(&self) -> f64 {
-        let f = |s: &SolverStudy| s.finest().and_then(|l| l.runout_m).unwrap_or(f64::NAN);
-        f(&self.isph).min(f(&self.vof))
+        self.isph.finest_runout_m().min(self.vof.finest_runout_m())
     }
 }
 
@@ -250,15 +254,15 @@ pub fn report(
     let read = |dirs: &[PathBuf]| dirs.iter().map(|d| read_level(d)).collect::<Result<Vec<_>, _>>();
     let shape = CoussotShape::of_scene(scene)?;
     let (isph, vof) = (SolverStudy::new(read(isph_dirs)?), SolverStudy::new(read(vof_dirs)?));
-    let finest = |s: &SolverStudy| s.finest().and_then(|l| l.runout_m).unwrap_or(f64::NAN);
-    let finest_difference = (finest(&vof) - finest(&isph)) / finest(&vof);
+    let (fi, fv) = (isph.finest_runout_m(), vof.finest_runout_m());
+    let finest_difference = (fv - fi) / fv;
     let coussot = vec![shape.isoline(400)];
     let surf = |s: &SolverStudy| s.finest().map(|l| l.surface.clone()).unwrap_or_default();
     // over the x range both surfaces of a pair cover (the tongues end where the runouts do)
     let rms = |a: &[Vec<(f64, f64)>], b: &[Vec<(f64, f64)>], x_max: f64| {
         height_difference(a, b, shape.back_wall_m, x_max, 0.005).rms_m
     };
-    let common = finest(&isph).min(finest(&vof));
+    let common = fi.min(fv);
     let surface_rms_m = [
         rms(&surf(&isph), &surf(&vof), common),
         rms(&surf(&isph), &coussot, shape.runout_m),
