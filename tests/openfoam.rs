@@ -180,6 +180,55 @@ fn coarse_gate_runs_through_interfoam_like_its_committed_reference() {
             1e3 * rms
         );
     }
+    // The walls' vertical load against the mud's weight (rho g times the regions' area: the
+    // mud's vertical momentum changes by under 1 % of it after 0.1 s, measured from the
+    // fields). interFoam's pressure alternates from one step to the next on this case; each row
+    // is the mean of two steps (openfoam_cases/src/loads/read.rs). Measured: the mean over
+    // 0.1-0.2 s 1.8 % above the weight, rows 0.6 % of it apart (RMS of consecutive rows over
+    // 0.05-0.2 s); one step's value a row, as before, gave rows 13.4 % apart. Bounds 3 % and 2 %.
+    let text = std::fs::read_to_string(out.join("wall_forces.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<(f64, f64)> = lines
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            let fy = header
+                .iter()
+                .zip(&v)
+                .filter(|(h, _)| h.ends_with("_fy_n_m"))
+                .map(|(_, x)| x)
+                .sum();
+            (v[0], fy)
+        })
+        .collect();
+    let area: f64 = gate
+        .fluid
+        .regions
+        .iter()
+        .map(|r| {
+            // the gate's regions are rectangles: their bounding boxes
+            let (lo, hi) = r.bbox();
+            (hi.x - lo.x) * (hi.y - lo.y)
+        })
+        .sum();
+    let weight = gate.fluid.density_kg_m3 * 9.81 * area;
+    let window = |a: f64| {
+        rows.iter()
+            .filter(move |r| r.0 >= a - 1e-9 && r.0 <= 0.2 + 1e-9)
+            .map(|r| r.1)
+    };
+    let mean = window(0.1).sum::<f64>() / window(0.1).count() as f64;
+    assert!(
+        (-mean / weight - 1.0).abs() < 0.03,
+        "walls carry {mean:.1} N/m over 0.1-0.2 s, the mud weighs {weight:.1} N/m"
+    );
+    let w: Vec<f64> = window(0.05).collect();
+    let jumps = (w.windows(2).map(|p| (p[1] - p[0]).powi(2)).sum::<f64>() / (w.len() - 1) as f64).sqrt();
+    assert!(
+        jumps < 0.02 * weight,
+        "consecutive rows of the walls' vertical load differ by {jumps:.1} N/m RMS, {:.1} % of the weight",
+        100.0 * jumps / weight
+    );
 }
 
 /// A failing utility stops the run and quotes OpenFOAM's fatal error.

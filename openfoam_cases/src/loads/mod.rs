@@ -151,12 +151,35 @@ pub struct LoadPlan {
     box_half_m: f64,
 }
 
-/// The probes' function object, its directory under `postProcessing/`.
+/// The probes' function object at the history times, its directory under `postProcessing/`.
 pub const PROBES: &str = "pressureProbes";
 
-/// The directory name of the `forces` function object of a segment patch.
+/// The same probes at every time step.
+pub const PROBES_STEPS: &str = "pressureProbesSteps";
+
+/// The directory name of the `forces` function object of a segment patch, at the history times.
 pub fn forces_name(patch: &str) -> String {
     format!("forces_{patch}")
+}
+
+/// The directory name of the `forces` function object of a segment patch at every time step.
+pub fn forces_steps_name(patch: &str) -> String {
+    format!("forces_{patch}_steps")
+}
+
+/// The controls of a function object: at the history interval `h` [s] (interFoam steps onto
+/// those times), or at every time step (`h` None).
+fn controls(h: Option<f64>, execute: bool) -> String {
+    let (kind, every) = match h {
+        Some(h) => ("adjustableRunTime", h.to_string()),
+        None => ("timeStep", "1".to_string()),
+    };
+    let exec = if execute {
+        format!("        executeControl {kind};\n        executeInterval {every};\n")
+    } else {
+        String::new()
+    };
+    format!("{exec}        writeControl {kind};\n        writeInterval {every};\n")
 }
 
 impl LoadPlan {
@@ -229,32 +252,37 @@ impl LoadPlan {
             "\n// the scene's pressure probes and wall forces at its history interval (openfoam_cases/src/loads)\n\
              functions\n{\n",
         );
+        // each load twice: at the history times, where interFoam lands its steps, and at every
+        // step, for the two-step mean the rows hold (read.rs)
         if !self.probes.is_empty() {
-            // cellPoint: linear within the cell from the point values, which on a wall are the
-            // wall faces' values (the module doc)
-            let _ = write!(
-                s,
-                "    {PROBES}\n    {{\n        type probes;\n        libs (\"libsampling.so\");\n        \
-                 writeControl adjustableRunTime;\n        writeInterval {h};\n        \
-                 interpolationScheme cellPoint;\n        fields (p);\n        probeLocations\n        (\n"
-            );
-            for p in &self.probes {
-                let _ = writeln!(s, "            ({:.9} {:.9} {z:.9})", p.sample[0], p.sample[1]);
+            for (name, h) in [(PROBES, Some(h)), (PROBES_STEPS, None)] {
+                // cellPoint: linear within the cell from the point values, which on a wall are
+                // the wall faces' values (the module doc)
+                let _ = write!(
+                    s,
+                    "    {name}\n    {{\n        type probes;\n        libs (\"libsampling.so\");\n{}        \
+                     interpolationScheme cellPoint;\n        fields (p);\n        probeLocations\n        (\n",
+                    controls(h, false)
+                );
+                for p in &self.probes {
+                    let _ = writeln!(s, "            ({:.9} {:.9} {z:.9})", p.sample[0], p.sample[1]);
+                }
+                s.push_str("        );\n    }\n");
             }
-            s.push_str("        );\n    }\n");
         }
         for p in self.patches() {
-            // forces writes its file when it executes: both controls at the history interval
-            let _ = write!(
-                s,
-                "    {}\n    {{\n        type forces;\n        libs (\"libforces.so\");\n        \
-                 executeControl adjustableRunTime;\n        executeInterval {h};\n        \
-                 writeControl adjustableRunTime;\n        writeInterval {h};\n        patches ({});\n        \
-                 p p;\n        U U;\n        rho rho;\n        pRef {:e};\n        CofR (0 0 0);\n    }}\n",
-                forces_name(&p.name()),
-                p.name(),
-                self.p_atmosphere_pa
-            );
+            // forces writes its file when it executes: both controls alike
+            for (name, h) in [(forces_name(&p.name()), Some(h)), (forces_steps_name(&p.name()), None)] {
+                let _ = write!(
+                    s,
+                    "    {name}\n    {{\n        type forces;\n        libs (\"libforces.so\");\n{}        \
+                     patches ({});\n        p p;\n        U U;\n        rho rho;\n        pRef {:e};\n        \
+                     CofR (0 0 0);\n    }}\n",
+                    controls(h, true),
+                    p.name(),
+                    self.p_atmosphere_pa
+                );
+            }
         }
         s.push_str("}\n");
         s

@@ -1,6 +1,14 @@
 //! Reads OpenFOAM 1912's probe and force files into the rows of `pressure_probes.csv` and
 //! `wall_forces.csv`, in the columns `isph` writes.
 //!
+//! Each row is the mean of two time steps: the step that ends at the history time and the one
+//! before it, read from the every-step function objects. interFoam's pressure on the mud scenes
+//! alternates from one step to the next (a two-step mode of its PISO loop; on the submerged gate
+//! at 5 mm cells the total vertical wall load swings by +-4 % and the plate's by +-15 %, at
+//! 2.5 mm the plate's by more than its mean), so one step's value at the history interval
+//! aliases the mode into a slow false swing. The two-step mean cancels it and closes the
+//! momentum balance (docs/validation.md, "The VOF wall loads").
+//!
 //! The formats, as interFoam 1912 writes them:
 //! - `postProcessing/pressureProbes/0/p`: `# Probe k (x y z)` lines, two header lines `#  Probe 0 1 ...`
 //!   and `#  Time`, then one line per time: the time and one value per probe;
@@ -8,7 +16,7 @@
 //!   `# Time (total_x total_y total_z) (pressure_x pressure_y pressure_z) (viscous_x viscous_y
 //!   viscous_z)`, then one line per time in the same layout, the vectors in parentheses.
 
-use super::{forces_name, LoadPlan, PROBES};
+use super::{forces_name, forces_steps_name, LoadPlan, PROBES, PROBES_STEPS};
 use crate::CaseError;
 use isph::scene::Scene;
 use std::path::Path;
@@ -127,13 +135,47 @@ fn same_times(first: &[f64], times: &[f64], what: &str) -> Result<(), CaseError>
     Ok(())
 }
 
+/// The history times `at` [s] (the rows of the function object at the history interval), each
+/// with the mean of the every-step rows `steps` (time, values) at that time and the step before
+/// it (the first step alone); `what` names the every-step source for the error.
+pub fn two_step_means(at: &[f64], steps: &[(f64, Vec<f64>)], what: &str) -> Result<Vec<(f64, Vec<f64>)>, CaseError> {
+    let mut out = Vec::with_capacity(at.len());
+    let mut j = 0;
+    for &t in at {
+        let near = |a: f64| (a - t).abs() <= 1e-9 * t.abs().max(1e-3);
+        while j < steps.len() && steps[j].0 < t && !near(steps[j].0) {
+            j += 1;
+        }
+        if j == steps.len() || !near(steps[j].0) {
+            return Err(CaseError::Sample(format!(
+                "{what}: no time step at the history time {t} s"
+            )));
+        }
+        let v = match j {
+            0 => steps[0].1.clone(),
+            _ => steps[j]
+                .1
+                .iter()
+                .zip(&steps[j - 1].1)
+                .map(|(a, b)| 0.5 * (a + b))
+                .collect(),
+        };
+        out.push((t, v));
+    }
+    Ok(out)
+}
+
 /// The rows of `pressure_probes.csv` from a finished case: the time, then each probe's gauge
-/// pressure [Pa] in the scene's order (interFoam's p less the atmosphere's).
+/// pressure [Pa] in the scene's order (interFoam's p less the atmosphere's), the two-step mean.
 pub fn pressure_rows(plan: &LoadPlan, case: &Path) -> Result<Vec<Vec<f64>>, CaseError> {
-    let text = read(case, PROBES, "p")?;
-    let parsed = parse_probes(&text, plan.probes.len())
-        .map_err(|e| CaseError::Sample(format!("postProcessing/{PROBES}/0/p: {e}")))?;
-    Ok(parsed
+    let n = plan.probes.len();
+    let parse = |name: &str| {
+        parse_probes(&read(case, name, "p")?, n)
+            .map_err(|e| CaseError::Sample(format!("postProcessing/{name}/0/p: {e}")))
+    };
+    let at: Vec<f64> = parse(PROBES)?.iter().map(|r| r.0).collect();
+    let means = two_step_means(&at, &parse(PROBES_STEPS)?, &format!("postProcessing/{PROBES_STEPS}"))?;
+    Ok(means
         .into_iter()
         .map(|(t, values)| {
             std::iter::once(t)
@@ -144,8 +186,8 @@ pub fn pressure_rows(plan: &LoadPlan, case: &Path) -> Result<Vec<Vec<f64>>, Case
 }
 
 /// The rows of `wall_forces.csv` from a finished case: the time, then for every segment of every
-/// wall the pressure and viscous force the fluid exerts on it [N per m of span]; 0 for a segment
-/// no cell touches.
+/// wall the pressure and viscous force the fluid exerts on it [N per m of span], the two-step
+/// mean; 0 for a segment no cell touches.
 pub fn force_rows(plan: &LoadPlan, case: &Path) -> Result<Vec<Vec<f64>>, CaseError> {
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut times: Option<Vec<f64>> = None;
@@ -154,10 +196,14 @@ pub fn force_rows(plan: &LoadPlan, case: &Path) -> Result<Vec<Vec<f64>>, CaseErr
         if seg.faces.is_empty() {
             continue;
         }
-        let name = forces_name(&seg.name());
-        let parsed = parse_forces(&read(case, &name, "force.dat")?)
-            .map_err(|e| CaseError::Sample(format!("postProcessing/{name}/0/force.dat: {e}")))?;
-        let t: Vec<f64> = parsed.iter().map(|r| r.0).collect();
+        let parse = |name: &str| {
+            parse_forces(&read(case, name, "force.dat")?)
+                .map(|r| r.into_iter().map(|(t, f)| (t, f.to_vec())).collect::<Vec<_>>())
+                .map_err(|e| CaseError::Sample(format!("postProcessing/{name}/0/force.dat: {e}")))
+        };
+        let (name, steps) = (forces_name(&seg.name()), forces_steps_name(&seg.name()));
+        let t: Vec<f64> = parse(&name)?.iter().map(|r| r.0).collect();
+        let parsed = two_step_means(&t, &parse(&steps)?, &format!("postProcessing/{steps}"))?;
         match &times {
             Some(first) => same_times(first, &t, &format!("postProcessing/{name}"))?,
             None => {

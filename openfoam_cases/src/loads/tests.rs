@@ -71,6 +71,8 @@ fn the_lobovsky_wall_sensors_sit_on_their_wall_faces_and_its_walls_are_three_pat
          writeControl adjustableRunTime;\n        writeInterval 0.001;\n        interpolationScheme cellPoint;\n        \
          fields (p);\n        probeLocations\n        (\n            (1.609999500 0.003000000 0.002500000)\n",
         "            (1.609999500 0.079999500 0.002500000)\n        );\n    }\n",
+        "    pressureProbesSteps\n    {\n        type probes;\n        libs (\"libsampling.so\");\n        \
+         writeControl timeStep;\n        writeInterval 1;\n        interpolationScheme cellPoint;\n",
         "    forces_wall0_seg2\n    {\n        type forces;\n        libs (\"libforces.so\");\n        \
          executeControl adjustableRunTime;\n        executeInterval 0.001;\n        writeControl adjustableRunTime;\n        \
          writeInterval 0.001;\n        patches (wall0_seg2);\n        p p;\n        U U;\n        rho rho;\n        \
@@ -109,10 +111,19 @@ fn a_plate_gets_the_faces_around_it_and_the_tank_the_rest() {
     assert_eq!(total, 34);
     // the plate's faces as four runs: two sides, two ends
     assert_eq!(runs(&p.segments[3].faces).len(), 4);
-    // wall forces and no probes: no probe function object
+    // wall forces and no probes: no probe function object; each patch's forces at the history
+    // times and at every step
     let fo = p.function_objects();
     assert!(
-        !fo.contains("type probes") && fo.matches("type forces;").count() == 4,
+        !fo.contains("type probes") && fo.matches("type forces;").count() == 8,
+        "{fo}"
+    );
+    assert!(
+        fo.contains(
+            "    forces_wall1_seg0_steps\n    {\n        type forces;\n        libs (\"libforces.so\");\n        \
+             executeControl timeStep;\n        executeInterval 1;\n        writeControl timeStep;\n        \
+             writeInterval 1;\n        patches (wall1_seg0);\n"
+        ),
         "{fo}"
     );
 }
@@ -257,30 +268,49 @@ fn rows_are_gauge_per_metre_and_in_the_scene_order() {
         std::fs::create_dir_all(f.parent().unwrap()).unwrap();
         std::fs::write(f, text).unwrap();
     };
+    let probes = "# Probe 0\n#  Probe 0 1 2 3\n#  Time\n0.002 10 30 20 40\n0.004 11 31 21 41\n";
+    put(format!("{PROBES}/0/p"), probes);
+    // every step: the history rows are each history time's step averaged with the one before
     put(
-        format!("{PROBES}/0/p"),
-        "# Probe 0\n#  Probe 0 1 2 3\n#  Time\n0.002 10 30 20 40\n0.004 11 31 21 41\n",
+        format!("{PROBES_STEPS}/0/p"),
+        "# Probe 0\n#  Probe 0 1 2 3\n#  Time\n0.001 0 0 0 0\n0.002 10 30 20 40\n0.003 20 20 20 20\n0.004 11 31 21 41\n",
     );
     let rows = pressure_rows(&p, &case).unwrap();
     let g = 1.2 * 9.81 * 0.6; // the atmosphere's p is -rho_air g y_top
-    let expected = [0.002, 10.0 + g, 30.0 + g, 20.0 + g, 40.0 + g];
-    assert!(
-        rows[0].iter().zip(expected).all(|(a, b)| (a - b).abs() < 1e-12),
-        "{rows:?}"
+    let expected = [
+        [0.002, 5.0 + g, 15.0 + g, 10.0 + g, 20.0 + g],
+        [0.004, 15.5 + g, 25.5 + g, 20.5 + g, 30.5 + g],
+    ];
+    for (row, want) in rows.iter().zip(expected) {
+        assert!(row.iter().zip(want).all(|(a, b)| (a - b).abs() < 1e-12), "{rows:?}");
+    }
+    // a history time with no step in the every-step file is refused
+    put(
+        format!("{PROBES_STEPS}/0/p"),
+        "# Probe 0\n#  Time\n0.001 0 0 0 0\n0.002 10 30 20 40\n",
     );
+    assert!(pressure_rows(&p, &case)
+        .unwrap_err()
+        .to_string()
+        .contains("no time step at the history time 0.004"));
     for seg in p.patches() {
         put(format!("{}/0/force.dat", forces_name(&seg.name())), FORCES_1912);
+        put(format!("{}/0/force.dat", forces_steps_name(&seg.name())), FORCES_1912);
     }
     let rows = force_rows(&p, &case).unwrap();
     assert_eq!(rows.len(), 2);
     assert_eq!(rows[1].len(), 1 + 4 * 4);
-    // N over the 0.1 m thickness: N/m
-    assert!((rows[1][1 + 4 * 3] - 1e-2).abs() < 1e-15 && (rows[1][2] - -19.6393741).abs() < 1e-9);
+    // N over the 0.1 m thickness: N/m; the second row the mean of the two steps, the first the
+    // first step alone
+    assert!((rows[1][1 + 4 * 3] - 0.5e-2).abs() < 1e-15, "{rows:?}");
+    assert!((rows[1][2] - -19.63924675).abs() < 1e-9 && (rows[0][2] - -19.6391194).abs() < 1e-9);
     // a segment whose times differ from the others' is refused
-    put(
-        format!("{}/0/force.dat", forces_name("wall1_seg0")),
-        &FORCES_1912.replace("0.006  ", "0.007  "),
-    );
+    for name in [forces_name("wall1_seg0"), forces_steps_name("wall1_seg0")] {
+        put(
+            format!("{name}/0/force.dat"),
+            &FORCES_1912.replace("0.006  ", "0.007  "),
+        );
+    }
     assert!(force_rows(&p, &case).unwrap_err().to_string().contains("times"));
     std::fs::remove_dir_all(&case).ok();
 }
