@@ -82,6 +82,76 @@ fn tank_at_rest_probes_read_hydrostatic_pressure_and_walls_carry_the_water() {
     }
 }
 
+/// The shipped tank filled with the paper's mud (Herschel-Bulkley, Papanastasiou m = 100 s: a
+/// rest viscosity of 2,500 Pa s), implicit viscosity, at rest to 1 s with the wall velocity
+/// `wall_velocity`: (bed viscous fy, bed probe, walls' total fy), the first and last as
+/// fractions of the weight, the probe of rho g H.
+fn mud_tank_at_rest(wall_velocity: &str) -> (f64, f64, f64) {
+    let text = std::fs::read_to_string(data().join("scenes/hydrostatic.toml"))
+        .unwrap()
+        .replace(
+            "times_s = [0.5, 1.0]",
+            "times_s = [1.0]\nhistory_interval_s = 0.1\nvtu = false\n\
+             pressure_probes_m = [[0.25, 0.0]]\nwall_forces = true",
+        )
+        .replace(
+            "density_kg_m3 = 1000.0\nrheology = { model = \"newtonian\", viscosity_pa_s = 1.0e-3 }",
+            "density_kg_m3 = 1200.0\nrheology = { model = \"herschel_bulkley\", yield_stress_pa = 25.0, \
+             consistency_pa_sn = 0.07, index = 0.5, regularisation = { kind = \"papanastasiou\", m_s = 100.0 } }",
+        )
+        .replace(
+            "time_step = {",
+            &format!("viscosity = {{ wall_velocity = \"{wall_velocity}\" }}\ntime_step = {{"),
+        );
+    assert!(
+        text.contains("herschel_bulkley") && text.contains("wall_forces") && text.contains("wall_velocity"),
+        "the mud replaced the water"
+    );
+    let scene = Scene::from_toml_str(&text).unwrap();
+    let out = scratch(&format!("loads-mud-tank-{wall_velocity}"));
+    let (s, _) = run_with(scene, &out, true).unwrap();
+    assert_eq!(s.status, "completed");
+    let (rho, g, h) = (1200.0, 9.81, 0.5);
+    let weight = rho * g * h * 0.5;
+    let forces = out.join("wall_forces.csv");
+    let f = |c: &str| *column(&forces, &format!("wall0_{c}_n_m")).last().unwrap();
+    let bed = *column(&out.join("pressure_probes.csv"), "p_0_pa").last().unwrap();
+    let fy: f64 = ["seg0", "seg1", "seg2"]
+        .iter()
+        .flat_map(|s| ["pressure_fy", "viscous_fy"].map(|part| f(&format!("{s}_{part}"))))
+        .sum();
+    (f("seg1_viscous_fy") / weight, bed / (rho * g * h), -fy / weight)
+}
+
+#[test]
+fn mud_tank_at_rest_carries_its_weight_on_the_bed_by_pressure_with_the_tangential_mirror() {
+    // `shepard_tangential` mirrors only the tangential part of the fluid's velocity at the wall
+    // (boundary/adami2012.rs): the bed carries the mud by pressure. Measured: bed viscous force
+    // 0.00 % of the weight, bed probe -1.2 % of rho g H, walls together -0.15 %. Bounds 0.5 %,
+    // 3 % and 2 % (as for the water above): a tenth and a half of the default mirror's fault,
+    // measured below.
+    let (viscous, probe, total) = mud_tank_at_rest("shepard_tangential");
+    assert!(
+        viscous.abs() < 0.005,
+        "the bed carries {:.2} % of the weight by viscous force",
+        100.0 * viscous
+    );
+    assert!((probe - 1.0).abs() < 0.03, "bed pressure {:.3} rho g H", probe);
+    assert!((total - 1.0).abs() < 0.02, "walls carry {:.4} of the weight", total);
+    // The default (`shepard`, the full mirror of Adami et al. 2012, Eq. 22) holds back the
+    // predictor's g dt at the bed: measured 5.1 % of the weight as a viscous force on the bed,
+    // its pressure 6.7 % below rho g H. The docs state that bias (docs/validation.md, "ISPH's
+    // wall loads on a viscous bed"); this holds the statement to the code.
+    let (viscous, probe, total) = mud_tank_at_rest("shepard");
+    assert!(
+        viscous < -0.02,
+        "the default mirror's bed viscous force: {:.2} %",
+        100.0 * viscous
+    );
+    assert!(probe < 0.96, "the default mirror's bed pressure: {:.3} rho g H", probe);
+    assert!((total - 1.0).abs() < 0.02, "walls carry {:.4} of the weight", total);
+}
+
 #[test]
 fn lobovsky_impact_time_matches_the_experiment_and_the_far_wall_load_the_vof() {
     // 8 mm (2,775 particles) to t = 0.97 s, T = 5.55: the impact and the plateau after it

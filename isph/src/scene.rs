@@ -478,5 +478,12 @@ times_s = [0.05]
         );
         let e = err(&with("pair_rate = \"chord\"", "morris"));
         assert!(e.contains("chord") && e.contains("secant"), "{e}");
+        // the tangential mirror is a wall velocity of either operator
+        for op in ["morris", "stress_divergence"] {
+            let s = Scene::from_toml_str(&with("wall_velocity = \"shepard_tangential\"", op)).unwrap();
+            assert_eq!(s.numerics.viscosity.wall_velocity, WallVelocity::ShepardTangential);
+        }
+        let e = err(&with("wall_velocity = \"tangential\"", "morris"));
+        assert!(e.contains("tangential") && e.contains("shepard_tangential"), "{e}");
     }
 }

@@ -5,7 +5,8 @@
 //!   the extension along r_wf with the gradient the momentum equation prescribes (their Eq. 27),
 //!   in the affine form the Poisson assembly substitutes (`WallPressure`);
 //! - velocity for the viscous term: minus the Shepard mean of the fluid's (no-slip) or its copy
-//!   (free slip), their Eq. 22 for walls at rest (`viscous_velocities`).
+//!   (free slip), their Eq. 22 for walls at rest, or with its normal part copied
+//!   (`viscous_velocities`).
 
 use crate::geometry::Vec2;
 use crate::neighbours::Neighbours;
@@ -106,8 +107,23 @@ impl WallPressure {
 }
 
 /// Velocity of every particle as the viscous term sees it: the fluid's own, and at walls the
-/// extrapolation above. `free_slip[k]` refers to wall particle `n_fluid + k`.
-pub fn viscous_velocities(p: &Particles, nb: &Neighbours, free_slip: &[bool]) -> Vec<Vec2> {
+/// Shepard mean ū of the fluid's, mirrored at a no-slip wall and copied at a free-slip one
+/// (their Eq. 22 for walls at rest). With `copy_normal` = Some((normals, body_dv)) only the
+/// tangential part is mirrored and the normal part is copied, plus the normal part of `body_dv`
+/// [m/s], the g dt the implicit predictor starts from:
+///
+///   v_w = -(t.ū) t + (n.ū + n.body_dv) n   (no slip),   v_w = ū + (n.body_dv) n   (free slip).
+///
+/// At an impermeable no-slip wall du_n/dn = -du_t/dt = 0, so the normal viscous stress is zero
+/// there and impermeability is the projection's Neumann condition; the full mirror held back the
+/// predictor's g dt at a bed with the mud's rest viscosity (`WallVelocity::ShepardTangential`).
+/// `free_slip[k]` and the normals refer to wall particle `n_fluid + k`.
+pub fn viscous_velocities(
+    p: &Particles,
+    nb: &Neighbours,
+    free_slip: &[bool],
+    copy_normal: Option<(&[Vec2], Vec2)>,
+) -> Vec<Vec2> {
     let nf = p.n_fluid;
     let mut v = p.vel.clone();
     v[nf..].par_iter_mut().enumerate().for_each(|(k, vw)| {
@@ -120,10 +136,19 @@ pub fn viscous_velocities(p: &Particles, nb: &Neighbours, free_slip: &[bool]) ->
         }
         *vw = if ws > 0.0 {
             let mean = s / ws;
-            if free_slip[k] {
-                mean
-            } else {
-                -mean
+            match (copy_normal, free_slip[k]) {
+                (None, true) => mean,
+                (None, false) => -mean,
+                (Some((normal, body_dv)), slip) => {
+                    let n = normal[k];
+                    let tangential = mean - n * n.dot(&mean);
+                    let normal_part = n * n.dot(&(mean + body_dv));
+                    if slip {
+                        tangential + normal_part
+                    } else {
+                        normal_part - tangential
+                    }
+                }
             }
         } else {
             Vec2::zeros()

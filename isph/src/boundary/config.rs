@@ -58,6 +58,13 @@ pub enum WallVelocity {
     /// (Morris, Fox & Zhu 1997): a linear extrapolation through zero on the wall, implicit in
     /// the viscous solve.
     Pair,
+    /// The Shepard mean with only its tangential part mirrored and its normal part copied, plus
+    /// the implicit predictor's g dt (`adami2012::viscous_velocities`): no normal viscous stress
+    /// at the wall, where du_n/dn = 0. Measured (docs/validation.md, "ISPH's wall loads on a
+    /// viscous bed"): a resting mud's bed carries its weight by pressure (the default's mirror
+    /// carried 5 % of it as a viscous force, 13 % on the submerged gate), but the arrested mud
+    /// of `dambreak_mud_arrest.toml` creeps at about 2.5 mm/s instead of stopping.
+    ShepardTangential,
 }
 
 impl Wall {

@@ -64,19 +64,22 @@ impl WallState {
 }
 
 /// The velocities the viscous term sees with wall method `method`: every particle's (the
-/// fluid's own, walls by the Adami et al. mirror), and the per-pair ratios of the Morris et al.
-/// pair mirror (empty for `Shepard`, NaN for pairs it does not touch).
+/// fluid's own, walls by the Adami et al. mirror; under `ShepardTangential` its normal part
+/// copied with the predictor's increment `body_dv` [m/s]), and the per-pair ratios of the
+/// Morris et al. pair mirror (empty for the others, NaN for pairs it does not touch).
 pub fn viscous_wall_velocities(
     method: WallVelocity,
     p: &Particles,
     nb: &Neighbours,
     state: &WallState,
     min_wall_distance_m: f64,
+    body_dv: Vec2,
 ) -> (Vec<Vec2>, Vec<f64>) {
-    let v = adami2012::viscous_velocities(p, nb, &state.free_slip);
+    let copy_normal = (method == WallVelocity::ShepardTangential).then_some((state.normal.as_slice(), body_dv));
+    let v = adami2012::viscous_velocities(p, nb, &state.free_slip, copy_normal);
     let ratios = match method {
         WallVelocity::Pair => morris1997::pair_mirror_ratios(p, nb, state, min_wall_distance_m),
-        WallVelocity::Shepard => Vec::new(),
+        WallVelocity::Shepard | WallVelocity::ShepardTangential => Vec::new(),
     };
     (v, ratios)
 }

@@ -261,7 +261,13 @@ fn shift(sim: &mut Simulation, st: &mut StepState) {
     );
     let mut r: Vec<Vec2> = (0..nf).map(|i| p.pos[i] + ds[i]).collect();
     // first-order velocity correction v += (grad v) dr, walls mirrored as for viscosity
-    let vv = crate::boundary::adami2012::viscous_velocities(p, &nb1, &sim.wall.free_slip);
+    let vv = crate::boundary::adami2012::viscous_velocities(
+        p,
+        &nb1,
+        &sim.wall.free_slip,
+        (sim.scene.numerics.viscosity.wall_velocity == crate::boundary::WallVelocity::ShepardTangential)
+            .then_some((sim.wall.normal.as_slice(), Vec2::zeros())),
+    );
     let grads = crate::viscosity::velocity_gradients(p, &nb1, &vv, nf, &[]);
     let mut v: Vec<Vec2> = (0..nf).map(|i| p.vel[i] + grads[i] * ds[i]).collect();
     crate::boundary::keep_inside(&sim.walls, sim.periodic, &p.pos, &mut r, &mut v);

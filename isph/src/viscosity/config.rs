@@ -97,7 +97,7 @@ impl ViscositySettings {
                     "\"face\" unless fluid.viscous_operator = \"morris\" (Eq. 23 has no pair rates)",
                 ));
             }
-            if self.wall_velocity != WallVelocity::Shepard {
+            if self.wall_velocity == WallVelocity::Pair {
                 return Err(invalid(
                     "numerics.viscosity.wall_velocity",
                     "\"pair\"",

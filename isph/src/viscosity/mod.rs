@@ -250,14 +250,14 @@ impl ViscousModel {
     }
 
     /// The velocities the viscous term sees and the pair-mirror ratios, by the scene's wall
-    /// method (`boundary::viscous_wall_velocities`).
-    fn wall_velocities(&self, p: &Particles, nb: &Neighbours, ws: &WallState) -> (Vec<Vec2>, Vec<f64>) {
-        crate::boundary::viscous_wall_velocities(self.wall_velocity, p, nb, ws, self.min_wall_distance_m)
+    /// method (`boundary::viscous_wall_velocities`); `body_dv` the predictor's g dt [m/s].
+    fn wall_velocities(&self, p: &Particles, nb: &Neighbours, ws: &WallState, body_dv: Vec2) -> (Vec<Vec2>, Vec<f64>) {
+        crate::boundary::viscous_wall_velocities(self.wall_velocity, p, nb, ws, self.min_wall_distance_m, body_dv)
     }
 
     /// Fields at the present state for output (neighbours at the present positions).
     pub fn fields_now(&self, p: &Particles, nb: &Neighbours, walls: &Walls, ws: &WallState) -> ViscousFields {
-        let (v, ratios) = self.wall_velocities(p, nb, ws);
+        let (v, ratios) = self.wall_velocities(p, nb, ws, Vec2::zeros());
         let grads = velocity_gradients(p, nb, &v, self.gradient_rows(p).max(p.n_fluid), &ratios);
         self.fields(p, nb, &v, &grads, walls, &ratios)
     }
@@ -266,11 +266,22 @@ impl ViscousModel {
     /// implicit. `nb` lists neighbours at r_t.
     pub fn step(&self, p: &Particles, nb: &Neighbours, walls: &Walls, ws: &WallState, g: Vec2, dt: f64) -> ViscousStep {
         let nf = p.n_fluid;
-        let (v, ratios) = self.wall_velocities(p, nb, ws);
+        // rates and viscosities from v_t, walls as they are now
+        let (v, ratios) = self.wall_velocities(p, nb, ws, Vec2::zeros());
         let grads = velocity_gradients(p, nb, &v, self.gradient_rows(p), &ratios);
         let fields = self.fields(p, nb, &v, &grads, walls, &ratios);
         let start: Vec<Vec2> = p.vel[..nf].par_iter().map(|v| v + g * dt).collect();
         if self.implicit {
+            // the solve starts from v_t + g dt: under ShepardTangential the walls' normal part
+            // takes the g dt too, or the solve would hold it back at a bed. Not in the rates
+            // above: there a g dt across each wall pair would read as a shear rate of about
+            // g dt / dx and lower the wall pairs' viscosity (measured: the arrested mud crept
+            // at 2-7 mm/s on a bed stress of 5.6 Pa against a yield stress of 25 Pa).
+            let v = if self.wall_velocity == WallVelocity::ShepardTangential {
+                self.wall_velocities(p, nb, ws, g * dt).0
+            } else {
+                v
+            };
             let t = std::time::Instant::now();
             let sys = implicit::assemble(p, nb, &v, &fields.pair_mu, self.eta_m, dt, &start, &ratios);
             let (vstar, rep) = implicit::solve(&sys, &start, self.tolerance, self.max_iterations);
