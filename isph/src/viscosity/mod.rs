@@ -276,7 +276,7 @@ impl ViscousModel {
             // takes the g dt too, or the solve would hold it back at a bed. Not in the rates
             // above: there a g dt across each wall pair would read as a shear rate of about
             // g dt / dx and lower the wall pairs' viscosity (measured: the arrested mud crept
-            // at 2-7 mm/s on a bed stress of 5.6 Pa against a yield stress of 25 Pa).
+            // at 6-7 mm/s on a mean bed stress of 5.6 Pa against a yield stress of 25 Pa).
             let v = if self.wall_velocity == WallVelocity::ShepardTangential {
                 self.wall_velocities(p, nb, ws, g * dt).0
             } else {
