@@ -19,6 +19,24 @@ pub enum VofViscosity {
     OpenfoamCap,
 }
 
+/// How interFoam averages the mixture's rho nu onto the faces of its momentum Laplacian
+/// (`laplacian((rho*nuEff),U)` in fvSchemes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VofViscousFace {
+    /// The arithmetic mean of the two cells (OpenFOAM's `Gauss linear corrected`). The default.
+    /// A face between an unyielded cell (the rest viscosity) and a yielded one takes about half
+    /// the rest viscosity.
+    #[default]
+    Linear,
+    /// The harmonic mean (`Gauss harmonic corrected`), the usual average of a diffusive flux
+    /// across a jump of its coefficient: the weaker side sets the stress. Measured on
+    /// `dambreak_mud_arrest.toml` (docs/validation.md, "Runout at arrest"): the runout at
+    /// 10 / 5 / 3.33 mm cells 1.849 / 1.813 / 1.848 m against the linear mean's 1.798 / 1.860 /
+    /// 2.074 m.
+    Harmonic,
+}
+
 /// Settings of the interFoam case `openfoam_cases` generates from a scene: the mesh, the second
 /// phase (air), the liquids' viscosity model and the time-step control. The fluid, walls, gravity, end and output times come
 /// from the rest of the scene, so both solvers answer the same question.
@@ -48,6 +66,10 @@ pub struct VofReference {
     /// "openfoam_cap" (OpenFOAM's HerschelBulkley / powerLaw with a cap at the rest viscosity).
     #[serde(default)]
     pub viscosity_model: VofViscosity,
+    /// How the viscosity is averaged onto the faces of the momentum Laplacian: "linear"
+    /// (default) or "harmonic" (interFoam only: one fluid and air).
+    #[serde(default)]
+    pub viscous_face: VofViscousFace,
     /// Interval at which alpha is written for the front history [s]; default
     /// `output.history_interval_s`, else t_end / 20.
     #[serde(default)]

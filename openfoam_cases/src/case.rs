@@ -95,7 +95,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
         control.push_str(&l.function_objects());
     }
     put("system/controlDict", control)?;
-    put("system/fvSchemes", FV_SCHEMES.to_string())?;
+    put("system/fvSchemes", fv_schemes(vof.viscous_face, solver)?)?;
     put("system/fvSolution", fv_solution(&names))?;
     put(
         "system/decomposeParDict",
@@ -476,6 +476,23 @@ div(((rho*nuEff)*dev2(T(grad(U))))) Gauss linear;\n}\n\nlaplacianSchemes\n{\n   
 default Gauss linear corrected;\n}\n\ninterpolationSchemes\n{\n    default linear;\n}\n\n\
 snGradSchemes\n{\n    default corrected;\n}\n";
 
+/// fvSchemes, with the momentum Laplacian's face average of the viscosity `face`
+/// (`vof.viscous_face`); the harmonic one for interFoam only (multiphaseInterFoam names its
+/// viscous term otherwise).
+fn fv_schemes(face: isph::scene::VofViscousFace, solver: &str) -> Result<String, CaseError> {
+    match face {
+        isph::scene::VofViscousFace::Linear => Ok(FV_SCHEMES.to_string()),
+        isph::scene::VofViscousFace::Harmonic if solver == "interFoam" => Ok(FV_SCHEMES.replace(
+            "    default Gauss linear corrected;\n",
+            "    default Gauss linear corrected;\n    laplacian((rho*nuEff),U) Gauss harmonic corrected;\n",
+        )),
+        isph::scene::VofViscousFace::Harmonic => Err(CaseError::Unsupported {
+            field: "vof.viscous_face".into(),
+            why: format!("\"harmonic\" is written for interFoam (one fluid and air), not for {solver}; use \"linear\""),
+        }),
+    }
+}
+
 /// topoSetDict: the cellSet `kept` of the cells above a staircase bed, for subsetMesh.
 fn topo_set_dict(l: &Layout) -> String {
     let mut labels = String::new();
@@ -675,6 +692,36 @@ mod tests {
     fn block(scene: &Scene, mode: VofViscosity) -> (String, String, Option<f64>) {
         let phases = vof_phases(scene).unwrap();
         transport(&phases[0], mode).unwrap()
+    }
+
+    #[test]
+    fn the_viscous_face_average_is_linear_by_default_and_harmonic_when_asked_for_interfoam() {
+        use isph::scene::VofViscousFace;
+        assert_eq!(mud().vof.unwrap().viscous_face, VofViscousFace::Linear);
+        assert_eq!(fv_schemes(VofViscousFace::Linear, "interFoam").unwrap(), FV_SCHEMES);
+        let h = fv_schemes(VofViscousFace::Harmonic, "interFoam").unwrap();
+        assert!(
+            h.contains(
+                "laplacianSchemes\n{\n    default Gauss linear corrected;\n    \
+                 laplacian((rho*nuEff),U) Gauss harmonic corrected;\n}"
+            ),
+            "{h}"
+        );
+        let e = fv_schemes(VofViscousFace::Harmonic, "multiphaseInterFoam")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("vof.viscous_face") && e.contains("interFoam"), "{e}");
+        let text =
+            std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/dambreak_mud.toml"))
+                .unwrap()
+                .replace("[vof]", "[vof]\nviscous_face = \"harmonic\"");
+        assert_eq!(
+            Scene::from_toml_str(&text).unwrap().vof.unwrap().viscous_face,
+            VofViscousFace::Harmonic
+        );
+        let bad = text.replace("\"harmonic\"", "\"geometric\"");
+        let e = Scene::from_toml_str(&bad).unwrap_err().to_string();
+        assert!(e.contains("geometric") && e.contains("harmonic"), "{e}");
     }
 
     #[test]

@@ -31,6 +31,18 @@ struct CaseArgs {
     /// Largest solver time step [s]; default the scene's vof.max_dt_s.
     #[arg(long)]
     max_dt: Option<f64>,
+    /// Face average of the viscosity in the momentum Laplacian, `linear` or `harmonic`; default
+    /// the scene's vof.viscous_face.
+    #[arg(long, value_parser = parse_face)]
+    viscous_face: Option<isph::scene::VofViscousFace>,
+}
+
+fn parse_face(s: &str) -> Result<isph::scene::VofViscousFace, String> {
+    match s {
+        "linear" => Ok(isph::scene::VofViscousFace::Linear),
+        "harmonic" => Ok(isph::scene::VofViscousFace::Harmonic),
+        other => Err(format!("{other}: `linear` or `harmonic`")),
+    }
 }
 
 #[derive(Subcommand)]
@@ -63,6 +75,7 @@ fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
         cell,
         np,
         max_dt,
+        viscous_face,
     } = a;
     if np == 0 {
         return Err(openfoam_cases::CaseError::Unsupported {
@@ -71,8 +84,13 @@ fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
         });
     }
     let mut scene = Scene::from_file(&scene_path)?;
-    if let (Some(dt), Some(v)) = (max_dt, scene.vof.as_mut()) {
-        v.max_dt_s = dt;
+    if let Some(v) = scene.vof.as_mut() {
+        if let Some(dt) = max_dt {
+            v.max_dt_s = dt;
+        }
+        if let Some(f) = viscous_face {
+            v.viscous_face = f;
+        }
         scene.validate()?;
     }
     let vof = scene
