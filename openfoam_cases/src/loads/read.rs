@@ -7,7 +7,7 @@
 //! at 5 mm cells the total vertical wall load swings by +-4 % and the plate's by +-15 %, at
 //! 2.5 mm the plate's by more than its mean), so one step's value at the history interval
 //! aliases the mode into a slow false swing. The two-step mean cancels it and closes the
-//! momentum balance (docs/validation.md, "The VOF wall loads").
+//! momentum balance (docs/validation.md, "The VOF's wall loads").
 //!
 //! The formats, as interFoam 1912 writes them:
 //! - `postProcessing/pressureProbes/0/p`: `# Probe k (x y z)` lines, two header lines `#  Probe 0 1 ...`
@@ -117,14 +117,15 @@ fn read(case: &Path, name: &str, file: &str) -> Result<String, CaseError> {
     std::fs::read_to_string(&path).map_err(|e| CaseError::io(&path, e))
 }
 
+/// Whether two times OpenFOAM wrote [s] are the same one (to its written precision).
+fn same_time(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(1e-3)
+}
+
 /// Checks that `times` [s] are those of the first source read, `first`; `what` names the
 /// source for the error.
 fn same_times(first: &[f64], times: &[f64], what: &str) -> Result<(), CaseError> {
-    let differ = first.len() != times.len()
-        || first
-            .iter()
-            .zip(times)
-            .any(|(a, b)| (a - b).abs() > 1e-9 * a.abs().max(1e-3));
+    let differ = first.len() != times.len() || first.iter().zip(times).any(|(&a, &b)| !same_time(a, b));
     if differ {
         return Err(CaseError::Sample(format!(
             "{what}: its {} times are not the {} of the other function objects",
@@ -142,11 +143,10 @@ pub fn two_step_means(at: &[f64], steps: &[(f64, Vec<f64>)], what: &str) -> Resu
     let mut out = Vec::with_capacity(at.len());
     let mut j = 0;
     for &t in at {
-        let near = |a: f64| (a - t).abs() <= 1e-9 * t.abs().max(1e-3);
-        while j < steps.len() && steps[j].0 < t && !near(steps[j].0) {
+        while j < steps.len() && steps[j].0 < t && !same_time(t, steps[j].0) {
             j += 1;
         }
-        if j == steps.len() || !near(steps[j].0) {
+        if j == steps.len() || !same_time(t, steps[j].0) {
             return Err(CaseError::Sample(format!(
                 "{what}: no time step at the history time {t} s"
             )));
