@@ -46,6 +46,7 @@ pub mod reproduce;
 pub mod sensitivity;
 pub mod stability;
 pub mod table;
+pub mod uncertainty;
 pub mod vof;
 
 /// Errors of the comparison harness.

@@ -27,6 +27,7 @@ use crate::jobs::Mode;
 use crate::profile::read_surface;
 use crate::quantity::{SurfaceAt, SurfaceQuantity, FUNCTIONALS, NORMS, RMS_VS_OWN_FINEST, RMS_VS_VOF_FINEST};
 use crate::table::{err, f64_column};
+use crate::uncertainty::{self, Band, ReferenceLevels};
 use crate::vof::VofMode;
 use crate::CompareError;
 use isph::scene::TimeStep;
@@ -204,6 +205,15 @@ pub struct SlopeRow {
     pub slope: f64,
 }
 
+/// One ISPH level against the reference's band in one region at one time.
+#[derive(Debug, Clone)]
+pub struct BandRow {
+    pub t_s: f64,
+    /// The ISPH level's spacing [m].
+    pub isph_h_m: f64,
+    pub band: Band,
+}
+
 /// What the study produced.
 #[derive(Debug, Clone)]
 pub struct Study {
@@ -211,6 +221,9 @@ pub struct Study {
     pub errors: Vec<ErrorRow>,
     pub orders: Vec<OrderRow>,
     pub slopes: Vec<SlopeRow>,
+    /// Every ISPH level against the finest VOF level's uncertainty band, per time and region
+    /// (`crate::uncertainty`; empty with fewer than three VOF levels).
+    pub bands: Vec<BandRow>,
     pub figures: Vec<PathBuf>,
     pub report: PathBuf,
     /// The job list of `--plan` (the study then has no levels and no report).
@@ -253,6 +266,7 @@ pub fn run(opts: &Options) -> Result<Study, CompareError> {
             errors: Vec::new(),
             orders: Vec::new(),
             slopes: Vec::new(),
+            bands: Vec::new(),
             figures: Vec::new(),
             report: PathBuf::new(),
             plan,
@@ -262,19 +276,24 @@ pub fn run(opts: &Options) -> Result<Study, CompareError> {
     let errors = measure(opts, &levels, &times);
     let mut error_table = errors_frame(&errors)?;
     let (orders, slopes) = orders(&error_table, &times)?;
+    let bands = bands(opts, &levels, &times);
     let figures = report::figures(opts, &levels, &errors, &times)?;
     crate::table::write_csv(&mut levels_frame(&levels)?, &opts.out.join("levels.csv"))?;
     crate::table::write_csv(&mut error_table, &opts.out.join("errors.csv"))?;
     crate::table::write_csv(&mut orders_frame(&orders)?, &opts.out.join("orders.csv"))?;
     crate::table::write_csv(&mut slopes_frame(&slopes)?, &opts.out.join("slopes.csv"))?;
+    if !bands.is_empty() {
+        crate::table::write_csv(&mut bands_frame(&bands)?, &opts.out.join("bands.csv"))?;
+    }
     let report = opts.out.join("converge.md");
-    let md = report::markdown(opts, &levels, &errors, &orders, &slopes, &figures);
+    let md = report::markdown(opts, &levels, &errors, &orders, &slopes, &bands, &figures);
     isph::output::write_atomic(&report, md.as_bytes())?;
     Ok(Study {
         levels,
         errors,
         orders,
         slopes,
+        bands,
         figures,
         report,
         plan: Vec::new(),
@@ -327,6 +346,42 @@ fn measure(opts: &Options, levels: &[Level], times: &[f64]) -> Vec<ErrorRow> {
         }
     }
     errors
+}
+
+/// Every ISPH level against the band of the three finest VOF levels, at every time and in every
+/// region of the flow (`crate::uncertainty`; the dam break's regions from the finest VOF front).
+fn bands(opts: &Options, levels: &[Level], times: &[f64]) -> Vec<BandRow> {
+    let mut vof: Vec<&Level> = levels.iter().filter(|l| l.solver == "vof").collect();
+    vof.sort_by(|a, b| a.h_m.total_cmp(&b.h_m));
+    if vof.len() < 3 {
+        return Vec::new();
+    }
+    let mut rows = Vec::new();
+    for &t in times {
+        let Ok(reference) = vof[..3]
+            .iter()
+            .map(|l| read_surface(&l.dir, t))
+            .collect::<Result<Vec<_>, _>>()
+        else {
+            continue;
+        };
+        let levels3 = ReferenceLevels {
+            h_m: [vof[0].h_m, vof[1].h_m, vof[2].h_m],
+            lines: [&reference[0], &reference[1], &reference[2]],
+        };
+        let regions = uncertainty::regions(&opts.scene, crate::profile::isoline_front(&reference[0]));
+        for l in levels.iter().filter(|l| l.solver == "isph") {
+            let Ok(lines) = read_surface(&l.dir, t) else { continue };
+            for region in &regions {
+                rows.push(BandRow {
+                    t_s: t,
+                    isph_h_m: l.h_m,
+                    band: uncertainty::band(&levels3, &lines, region),
+                });
+            }
+        }
+    }
+    rows
 }
 
 /// The column of norm `q` in the errors table.
@@ -452,6 +507,26 @@ fn orders_frame(orders: &[OrderRow]) -> Result<DataFrame, CompareError> {
         "gci_fine" => col(|o| o.gci_fine),
         "asymptotic_ratio" => col(|o| o.asymptotic_ratio),
         "verdict" => text(|o| &o.verdict),
+    )
+    .map_err(err)
+}
+
+/// `bands.csv`.
+fn bands_frame(rows: &[BandRow]) -> Result<DataFrame, CompareError> {
+    let col = |f: fn(&BandRow) -> f64| rows.iter().map(f).collect::<Vec<_>>();
+    df!(
+        "t_s" => col(|r| r.t_s),
+        "isph_h_m" => col(|r| r.isph_h_m),
+        "region" => rows.iter().map(|r| r.band.region).collect::<Vec<_>>(),
+        "x_min_m" => col(|r| r.band.x_min_m),
+        "x_max_m" => col(|r| r.band.x_max_m),
+        "stations" => rows.iter().map(|r| r.band.stations as u64).collect::<Vec<_>>(),
+        "monotone_stations" => rows.iter().map(|r| r.band.monotone as u64).collect::<Vec<_>>(),
+        "order" => col(|r| r.band.order),
+        "band_rms_m" => col(|r| r.band.band_rms_m),
+        "difference_rms_m" => col(|r| r.band.difference_rms_m),
+        "inside_fraction" => col(|r| r.band.inside_fraction),
+        "verdict" => rows.iter().map(|r| r.band.verdict()).collect::<Vec<_>>(),
     )
     .map_err(err)
 }

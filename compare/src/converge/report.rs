@@ -1,6 +1,6 @@
 //! The markdown and figures of a convergence study, rendered from its plain results.
 
-use super::{DtRule, ErrorRow, Level, Options, OrderRow, SlopeRow};
+use super::{BandRow, DtRule, ErrorRow, Level, Options, OrderRow, SlopeRow};
 use crate::plot::{self, Series, Style, PALETTE};
 use crate::quantity::{ETA_HALF_M, ETA_QUARTER_M, ETA_THREE_QUARTERS_M, FRONT_M};
 use crate::CompareError;
@@ -98,6 +98,7 @@ pub fn markdown(
     errors: &[ErrorRow],
     orders: &[OrderRow],
     slopes: &[SlopeRow],
+    bands: &[BandRow],
     figures: &[PathBuf],
 ) -> String {
     let mut md = format!("# Convergence study: {}\n\n", opts.scene.name);
@@ -185,10 +186,47 @@ pub fn markdown(
         )
         .unwrap();
     }
+    md.push_str(&band_table(bands));
     md.push_str("\nFigures:\n\n");
     for f in figures.iter().filter(|f| f.extension().is_some_and(|e| e == "png")) {
         let rel = f.strip_prefix(&opts.out).unwrap_or(f);
         writeln!(md, "![{}]({})", rel.display(), rel.display()).unwrap();
+    }
+    md
+}
+
+/// The ISPH levels against the finest VOF level's own uncertainty, per region (`crate::uncertainty`).
+fn band_table(bands: &[BandRow]) -> String {
+    if bands.is_empty() {
+        return String::new();
+    }
+    let mut md = String::from(
+        "\nISPH against the finest VOF level, read against that level's own discretisation uncertainty \
+         (fine-level GCI of the surface elevation at every station over the three finest VOF levels, \
+         with the region's median local order capped at 2; `crate::uncertainty`). Inside: the RMS \
+         difference is at most the band's RMS.\n\n\
+         | t [s] | ISPH dx [mm] | region | x [m] | stations (monotone) | VOF order | VOF band RMS [mm] | ISPH - VOF RMS [mm] | stations inside | verdict |\n\
+         |---:|---:|---|---|---:|---:|---:|---:|---:|---|\n",
+    );
+    for r in bands {
+        let b = &r.band;
+        writeln!(
+            md,
+            "| {} | {:.3} | {} | {:.3}-{:.3} | {} ({}) | {:.2} | {:.2} | {:.2} | {:.0} % | {} |",
+            r.t_s,
+            r.isph_h_m * 1e3,
+            b.region,
+            b.x_min_m,
+            b.x_max_m,
+            b.stations,
+            b.monotone,
+            b.order,
+            b.band_rms_m * 1e3,
+            b.difference_rms_m * 1e3,
+            100.0 * b.inside_fraction,
+            b.verdict()
+        )
+        .unwrap();
     }
     md
 }
