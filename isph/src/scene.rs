@@ -87,6 +87,9 @@ pub struct Numerics {
     pub free_surface: FreeSurfaceSettings,
     #[serde(default)]
     pub viscosity: ViscositySettings,
+    /// How the initial particles represent the geometry; default `lattice` (`placement`).
+    #[serde(default)]
+    pub placement: crate::placement::Placement,
 }
 
 fn default_h_over_dx() -> f64 {
@@ -221,6 +224,7 @@ impl Scene {
             t.validate(&materials)?;
         }
         crate::material::validate_regions(&materials, n.dx_m)?;
+        n.placement.validate(&materials, self.periodic.is_some())?;
         crate::boundary::config::validate_walls(&self.walls, n.dx_m)?;
         self.check_extent()?;
         if let Some(p) = &self.periodic {
@@ -374,6 +378,34 @@ times_s = [0.05]
 
     fn err(text: &str) -> String {
         Scene::from_toml_str(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn conforming_placement_needs_rectangles_that_do_not_overlap() {
+        let conforming = MINIMAL.replace("dx_m = 0.01", "dx_m = 0.01\nplacement = \"conforming\"");
+        assert_eq!(
+            Scene::from_toml_str(&conforming).unwrap().numerics.placement,
+            crate::placement::Placement::Conforming
+        );
+        let e = err(&conforming.replace("placement = \"conforming\"", "placement = \"jitter\""));
+        assert!(e.contains("placement") && e.contains("jitter"), "{e}");
+        let two = conforming.replace(
+            "y_max_m = 0.1 }]",
+            "y_max_m = 0.1 }, { shape = \"rectangle\", x_min_m = 0.05, x_max_m = 0.1, y_min_m = 0.05, y_max_m = 0.15 }]",
+        );
+        let e = err(&two);
+        assert!(
+            e.contains("fluid.regions[0]") && e.contains("overlapping fluid.regions[1]"),
+            "{e}"
+        );
+        let poly = conforming.replace(
+            "{ shape = \"rectangle\", x_min_m = 0.0, x_max_m = 0.1, y_min_m = 0.0, y_max_m = 0.1 }",
+            "{ shape = \"polygon\", points_m = [[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]] }",
+        );
+        let e = err(&poly);
+        assert!(e.contains("fluid.regions[0]") && e.contains("polygon"), "{e}");
+        // the lattice placement takes both
+        assert!(Scene::from_toml_str(&two.replace("placement = \"conforming\"", "")).is_ok());
     }
 
     #[test]

@@ -115,12 +115,92 @@ impl Walls {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// Whether a lattice site may hold a fluid particle: on the fluid side of every wall and at
-    /// least dx/2 from it.
-    pub fn admits_fluid(&self, p: Vec2) -> bool {
+    /// Whether a site may hold a fluid particle: on the fluid side of every wall and at least
+    /// `clearance` [m] from it (`self.clearance`, dx/2, for the square lattice).
+    pub fn admits_fluid(&self, p: Vec2, clearance: f64) -> bool {
         self.shapes
             .iter()
-            .all(|w| Self::signed_distance(w, p) >= self.clearance * (1.0 - 1e-6))
+            .all(|w| Self::signed_distance(w, p) >= clearance * (1.0 - 1e-6))
+    }
+
+    /// Wall particles in layers parallel to each wall segment (`placement::Placement::
+    /// Conforming`), so that every wall's face is where its line says at any dx: along a
+    /// segment of length L, round(L / dx) particles a row (spacing L / round(L / dx)); one-sided
+    /// walls in rows at depths (k + 1/2) dx behind the line, to the band; a two-sided wall as
+    /// the rectangle its line and thickness span (the segment lengthened by half the thickness
+    /// at each end, round(T / dx) columns across). Rows run on past a segment's ends by the band
+    /// to fill the corners; where two walls' or segments' particles fall within dx/2 of each
+    /// other, the first (in scene order) stays, and a particle outside its wall's solid band
+    /// is dropped.
+    pub fn layered_particles(&self) -> Vec<Vec2> {
+        let dx = self.dx;
+        let layers = (self.band / dx).round() as i64;
+        let mut out: Vec<Vec2> = Vec::new();
+        let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+        let cell = |p: Vec2| ((p.x / dx).floor() as i64, (p.y / dx).floor() as i64);
+        for w in &self.shapes {
+            for (a, b) in w.line.segments() {
+                let len = (b - a).norm();
+                if len == 0.0 {
+                    continue;
+                }
+                let t = (b - a) / len;
+                let left = Vec2::new(-t.y, t.x);
+                let mut rows: Vec<Vec2> = Vec::new();
+                if w.side == SolidSide::Both {
+                    let th = 2.0 * w.half_thickness;
+                    let (start, span) = (a - t * w.half_thickness, len + th);
+                    let n_along = (span / dx).round().max(1.0) as i64;
+                    let n_across = (th / dx).round().max(1.0) as i64;
+                    let (s, c) = (span / n_along as f64, th / n_across as f64);
+                    for k in 0..n_across {
+                        for j in 0..n_along {
+                            rows.push(
+                                start + t * ((j as f64 + 0.5) * s) + left * (-w.half_thickness + (k as f64 + 0.5) * c),
+                            );
+                        }
+                    }
+                } else {
+                    // the solid's side, judged at the segment's middle
+                    let mid = (a + b) * 0.5;
+                    let into = if Self::signed_distance(w, mid + left * (0.25 * dx)) < 0.0 {
+                        left
+                    } else {
+                        -left
+                    };
+                    let n_along = (len / dx).round().max(1.0) as i64;
+                    let s = len / n_along as f64;
+                    let ext = (self.band / s).ceil() as i64;
+                    for k in 0..layers {
+                        for j in -ext..n_along + ext {
+                            rows.push(a + t * ((j as f64 + 0.5) * s) + into * ((k as f64 + 0.5) * dx));
+                        }
+                    }
+                }
+                for p in rows {
+                    let d = Self::signed_distance(w, p);
+                    let in_band = match w.side {
+                        SolidSide::Both => d < 0.0,
+                        _ => d < 0.0 && d > -self.band,
+                    };
+                    if !in_band {
+                        continue;
+                    }
+                    let (ci, cj) = cell(p);
+                    let taken = (-1..=1).any(|di| {
+                        (-1..=1).any(|dj| {
+                            grid.get(&(ci + di, cj + dj))
+                                .is_some_and(|v| v.iter().any(|&q| (out[q] - p).norm() < 0.5 * dx))
+                        })
+                    });
+                    if !taken {
+                        grid.entry((ci, cj)).or_default().push(out.len());
+                        out.push(p);
+                    }
+                }
+            }
+        }
+        out
     }
 
     /// Lattice sites inside the solid band of any wall (within [x_min, x_max) when periodic).
