@@ -272,6 +272,7 @@ pub fn report(
     scene: &Scene,
     isph_dir: &Path,
     vof: &VofResult,
+    reference_levels: &[(f64, PathBuf)],
     figs: &Path,
     s: &Summary,
 ) -> Result<GateReport, CompareError> {
@@ -294,6 +295,12 @@ pub fn report(
     .unwrap();
     writeln!(md, "![surface](figures/surface_{name}.png)\n").unwrap();
     md.push_str(&difference_table(&differences));
+    let bands = crate::uncertainty::bands_at(scene, reference_levels, isph_dir, &PROFILE_TIMES);
+    if reference_levels.len() >= 3 {
+        let cells = [reference_levels[0].0, reference_levels[1].0, reference_levels[2].0];
+        md.push('\n');
+        md.push_str(&crate::uncertainty::band_markdown(&bands, cells));
+    }
     let derr = Dataset::read(&isph_dir.join("density_error.csv"))?;
     let ed: Vec<(f64, f64)> = derr.rows.iter().map(|r| (r[0], 100.0 * r[1])).collect();
     figures.extend(xy_chart(

@@ -8,16 +8,19 @@
 //! wildly where e21 is near zero, so, as Celik et al. (2008, "the average apparent order")
 //! do for profiles, one order serves a whole region: here the median of the region's local
 //! orders, capped at 2, the formal order of interFoam's schemes (a larger observed order would
-//! only shrink the band; Roache 1998 caps so). The band at x is then the fine-level GCI on the
+//! only shrink the band; Roache 1998 caps so), and the cap itself where no station changes
+//! monotonically (the narrowest band the levels' changes allow). The band at x is then the fine-level GCI on the
 //! absolute change, U(x) = 1.25 |eta_2 - eta_1| / (r21^p - 1), and the region's band is its RMS.
 //! An ISPH result is inside the reference's uncertainty in a region when the RMS of
 //! eta_ISPH - eta_1 there is at most that band.
 
 use crate::gci::{observed_order, GCI_SAFETY};
-use crate::profile::elevation;
+use crate::profile::{elevation, read_surface};
 use isph::boundary::SolidSide;
 use isph::scene::Region;
 use isph::Scene;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 /// Station spacing of the band [m]: the profile step of every surface comparison.
 pub const STATION_STEP_M: f64 = crate::gate::PROFILE_STEP_M;
@@ -123,7 +126,8 @@ pub struct Band {
     pub stations: usize,
     /// Stations with a monotone change over the three levels (those with a local order).
     pub monotone: usize,
-    /// The region's order: median of the local orders, at most `MAX_ORDER` (NaN without any).
+    /// The region's order: median of the local orders, at most `MAX_ORDER` (`MAX_ORDER` without
+    /// any; NaN without stations).
     pub order: f64,
     /// RMS over the stations of the fine-level band U(x) [m] (NaN without an order).
     pub band_rms_m: f64,
@@ -169,7 +173,13 @@ pub fn band(reference: &ReferenceLevels, result: &[Vec<(f64, f64)>], region: &Fl
         }
         rows.push((e2 - e1, r - e1));
     }
-    let order = median(&mut orders).map_or(f64::NAN, |p| p.min(MAX_ORDER));
+    // no monotone station (levels that agree, or oscillate): the cap, the narrowest band the
+    // levels' changes allow, so that a result is never called inside on an assumed wide band
+    let order = if rows.is_empty() {
+        f64::NAN
+    } else {
+        median(&mut orders).map_or(MAX_ORDER, |p| p.min(MAX_ORDER))
+    };
     let r21 = h[1] / h[0];
     let u = |e21: f64| GCI_SAFETY * e21.abs() / (r21.powf(order) - 1.0);
     let rms = |f: &dyn Fn(&(f64, f64)) -> f64| {
@@ -195,6 +205,96 @@ pub fn band(reference: &ReferenceLevels, result: &[Vec<(f64, f64)>], region: &Fl
             inside as f64 / rows.len() as f64
         },
     }
+}
+
+/// The committed VOF levels of one scene: its reference directory (`data/reference/<scene>/`)
+/// and those of its subdirectories with a `summary.json`, as (cell size [m], directory), finest
+/// first.
+pub fn committed_levels(reference: &Path) -> Vec<(f64, PathBuf)> {
+    let mut dirs = vec![reference.to_path_buf()];
+    if let Ok(entries) = std::fs::read_dir(reference) {
+        let mut sub: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_dir())
+            .collect();
+        sub.sort();
+        dirs.extend(sub);
+    }
+    let mut levels: Vec<(f64, PathBuf)> = dirs
+        .into_iter()
+        .filter(|d| d.join("summary.json").is_file())
+        .filter_map(|d| {
+            let r = crate::vof::read_result(d.clone(), "committed").ok()?;
+            r.cell_m.is_finite().then_some((r.cell_m, d))
+        })
+        .collect();
+    levels.sort_by(|a, b| a.0.total_cmp(&b.0));
+    levels
+}
+
+/// `result_dir`'s surfaces at `times` against the band of the three finest `levels` (cell size,
+/// directory), per region: (t [s], band); empty with fewer than three levels. A time a level or
+/// the result has no surface for is left out.
+pub fn bands_at(scene: &Scene, levels: &[(f64, PathBuf)], result_dir: &Path, times: &[f64]) -> Vec<(f64, Band)> {
+    if levels.len() < 3 {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    for &t in times {
+        let Ok(reference) = levels[..3]
+            .iter()
+            .map(|l| read_surface(&l.1, t))
+            .collect::<Result<Vec<_>, _>>()
+        else {
+            continue;
+        };
+        let Ok(result) = read_surface(result_dir, t) else {
+            continue;
+        };
+        let levels3 = ReferenceLevels {
+            h_m: [levels[0].0, levels[1].0, levels[2].0],
+            lines: [&reference[0], &reference[1], &reference[2]],
+        };
+        for region in regions(scene, crate::profile::isoline_front(&reference[0])) {
+            out.push((t, band(&levels3, &result, &region)));
+        }
+    }
+    out
+}
+
+/// Markdown table of `bands_at`'s rows (empty for none).
+pub fn band_markdown(rows: &[(f64, Band)], cells_m: [f64; 3]) -> String {
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut md = format!(
+        "ISPH against the finest VOF level ({:.2} mm), read against its own discretisation uncertainty \
+         over the {:.2} / {:.2} / {:.2} mm levels (fine-level GCI of the elevation at every station, the \
+         region's median local order capped at 2; docs/convergence.md, \"The reference's own uncertainty\"):\n\n\
+         | t [s] | region | x [m] | VOF order | VOF band RMS [mm] | ISPH - VOF RMS [mm] | stations inside | verdict |\n\
+         |---:|---|---|---:|---:|---:|---:|---|\n",
+        cells_m[0] * 1e3,
+        cells_m[0] * 1e3,
+        cells_m[1] * 1e3,
+        cells_m[2] * 1e3
+    );
+    for (t, b) in rows {
+        writeln!(
+            md,
+            "| {t} | {} | {:.3}-{:.3} | {:.2} | {:.2} | {:.2} | {:.0} % | {} |",
+            b.region,
+            b.x_min_m,
+            b.x_max_m,
+            b.order,
+            b.band_rms_m * 1e3,
+            b.difference_rms_m * 1e3,
+            100.0 * b.inside_fraction,
+            b.verdict()
+        )
+        .unwrap();
+    }
+    md.push('\n');
+    md
 }
 
 fn median(v: &mut [f64]) -> Option<f64> {
@@ -267,15 +367,22 @@ mod tests {
         };
         let b = band(&reference, &flat(0.1), &region);
         assert_eq!(b.order, MAX_ORDER);
-        // oscillating levels: no monotone station, no band
+        // oscillating levels: no monotone station, the cap's band 1.25 |e21| / 3
         let osc = [flat(0.10), flat(0.11), flat(0.105)];
         let reference = ReferenceLevels {
             h_m: h,
             lines: [&osc[0], &osc[1], &osc[2]],
         };
         let b = band(&reference, &flat(0.1), &region);
-        assert_eq!(b.monotone, 0);
-        assert_eq!(b.verdict(), "no band");
+        assert_eq!((b.monotone, b.order), (0, MAX_ORDER));
+        assert!((b.band_rms_m - GCI_SAFETY * 0.01 / 3.0).abs() < 1e-12, "{b:?}");
+        // no result surface in the region: no band
+        let away = FlowRegion {
+            name: "beyond",
+            x_min_m: 2.0,
+            x_max_m: 3.0,
+        };
+        assert_eq!(band(&reference, &flat(0.1), &away).verdict(), "no band");
     }
 
     #[test]

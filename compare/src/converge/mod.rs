@@ -27,7 +27,7 @@ use crate::jobs::Mode;
 use crate::profile::read_surface;
 use crate::quantity::{SurfaceAt, SurfaceQuantity, FUNCTIONALS, NORMS, RMS_VS_OWN_FINEST, RMS_VS_VOF_FINEST};
 use crate::table::{err, f64_column};
-use crate::uncertainty::{self, Band, ReferenceLevels};
+use crate::uncertainty::{self, Band};
 use crate::vof::VofMode;
 use crate::CompareError;
 use isph::scene::TimeStep;
@@ -351,36 +351,24 @@ fn measure(opts: &Options, levels: &[Level], times: &[f64]) -> Vec<ErrorRow> {
 /// Every ISPH level against the band of the three finest VOF levels, at every time and in every
 /// region of the flow (`crate::uncertainty`; the dam break's regions from the finest VOF front).
 fn bands(opts: &Options, levels: &[Level], times: &[f64]) -> Vec<BandRow> {
-    let mut vof: Vec<&Level> = levels.iter().filter(|l| l.solver == "vof").collect();
-    vof.sort_by(|a, b| a.h_m.total_cmp(&b.h_m));
-    if vof.len() < 3 {
-        return Vec::new();
-    }
+    let mut vof: Vec<(f64, PathBuf)> = levels
+        .iter()
+        .filter(|l| l.solver == "vof")
+        .map(|l| (l.h_m, l.dir.clone()))
+        .collect();
+    vof.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut rows = Vec::new();
-    for &t in times {
-        let Ok(reference) = vof[..3]
-            .iter()
-            .map(|l| read_surface(&l.dir, t))
-            .collect::<Result<Vec<_>, _>>()
-        else {
-            continue;
-        };
-        let levels3 = ReferenceLevels {
-            h_m: [vof[0].h_m, vof[1].h_m, vof[2].h_m],
-            lines: [&reference[0], &reference[1], &reference[2]],
-        };
-        let regions = uncertainty::regions(&opts.scene, crate::profile::isoline_front(&reference[0]));
-        for l in levels.iter().filter(|l| l.solver == "isph") {
-            let Ok(lines) = read_surface(&l.dir, t) else { continue };
-            for region in &regions {
-                rows.push(BandRow {
-                    t_s: t,
-                    isph_h_m: l.h_m,
-                    band: uncertainty::band(&levels3, &lines, region),
-                });
-            }
+    for l in levels.iter().filter(|l| l.solver == "isph") {
+        for (t, band) in uncertainty::bands_at(&opts.scene, &vof, &l.dir, times) {
+            rows.push(BandRow {
+                t_s: t,
+                isph_h_m: l.h_m,
+                band,
+            });
         }
     }
+    // by time, then spacing, as the other tables
+    rows.sort_by(|a, b| a.t_s.total_cmp(&b.t_s).then(b.isph_h_m.total_cmp(&a.isph_h_m)));
     rows
 }
 

@@ -177,7 +177,8 @@ pub fn reproduce(opts: &Options) -> Result<Report, CompareError> {
         let vof = vof_reference(opts, &data, &scene, &name, &mut vof_sources)?;
         let run_dir = opts.out.join("runs").join(&name);
         let s = ran.summary(file);
-        let g = crate::gate::report(&scene, &run_dir, &vof, &figs, &s)?;
+        let levels = crate::uncertainty::committed_levels(&data.join("reference").join(&name));
+        let g = crate::gate::report(&scene, &run_dir, &vof, &levels, &figs, &s)?;
         figures.extend(g.figures);
         sections.push(g.markdown);
         surface_error_rows(&mut errors, &g.differences, vof.source);
