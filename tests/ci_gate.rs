@@ -4,8 +4,13 @@
 //! each faulted run completes (every value finite, status completed) and a named limit (scene,
 //! quantity, time) trips. `compare/tests/gate_command.rs` runs the `compare gate` command.
 //!
-//! Measured at the coarse spacing (2026-12-16; limits 4.5 mm gate_regular, 6.5 mm
-//! gate_submerged, 6 % dambreak_mud): faults that do not trip any limit, so not tested here:
+//! The gates' surface limits were re-derived on 2026-12-17 for the conforming placement
+//! (`numerics.placement`, the gate scenes): as-is gate_regular 3.41 / 2.59 mm (limits 4.0 / 3.4
+//! mm at 0.12 / 0.19 s), gate_submerged 2.98 / 2.71 mm (limit 4.0 mm).
+//!
+//! Measured at the coarse spacing (2026-12-16, on the square lattice; limits 4.5 mm
+//! gate_regular, 6.5 mm gate_submerged, 6 % dambreak_mud): faults that do not trip any limit, so
+//! not tested here:
 //! consistency K halved (gate_regular 3.3 / 3.1 mm, gate_submerged 4.5 / 5.2 mm, dambreak_mud
 //! 2.3 / 4.1 / 2.4 %), density relaxation off (2.4 / 2.5 mm, 4.1 / 5.1 mm, 2.4 / 0.1 / 4.1 %),
 //! free-surface threshold 0.95 instead of 0.99 (3.1 / 2.3 mm, 4.2 / 5.2 mm, 2.0 / 3.9 / 0.5 %);
@@ -104,8 +109,8 @@ fn scale_rheology(s: &mut Scene, yield_factor: f64) {
 }
 
 /// The tank's walls (bed and end walls, one polyline) free-slip instead of no-slip, as a wall
-/// condition dropped from the viscous term would make them: gate_regular 3.1 / 4.9 mm (limit
-/// 4.5 mm at 0.19 s), dambreak_mud 8.2 / 17.1 / 32.5 % of the travel (limit 6 %), its overlap
+/// condition dropped from the viscous term would make them: gate_regular 3.27 / 4.64 mm (limit
+/// 3.4 mm at 0.19 s), dambreak_mud 8.2 / 17.1 / 32.5 % of the travel (limit 6 %), its overlap
 /// 0.845 at 0.6 s (limit 0.9).
 #[test]
 fn the_gate_catches_a_free_slip_bed() {
@@ -131,7 +136,7 @@ fn the_gate_catches_a_free_slip_bed() {
 
 /// The yield stress 30 % low (17.5 instead of 25 Pa), a units or regularisation slip in the
 /// rheology, against the VOF references with the scene's own law (2026-12-17): gate_regular
-/// 5.0 mm at 0.19 s (limit 4.5 mm), dambreak_mud 7.8 / 8.8 % of the travel at 0.4 / 0.6 s (limit
+/// 4.36 / 3.98 mm at 0.12 / 0.19 s (limits 4.0 / 3.4 mm), dambreak_mud 7.8 / 8.8 % of the travel at 0.4 / 0.6 s (limit
 /// 6 %); at 0.2 s it stays under the limit (it tripped there, 6.4 %, against the capped VOF).
 #[test]
 fn the_gate_catches_a_yield_stress_30_percent_low() {
@@ -155,12 +160,13 @@ fn the_gate_catches_a_yield_stress_30_percent_low() {
 }
 
 /// The yield stress lost (tau_B = 0, the mud a shear-thinning power-law fluid) on the scene
-/// the two faults above do not trip, gate_submerged: 6.2 / 7.6 mm (limit 6.5 mm).
+/// the two faults above do not trip, gate_submerged: 4.79 / 5.35 mm at 0.12 / 0.19 s (limit
+/// 4.0 mm; 6.2 / 7.6 mm against 6.5 mm on the square lattice).
 #[test]
 fn the_gate_catches_a_lost_yield_stress() {
     let mut s = scene("gate_submerged.toml");
     scale_rheology(&mut s, 0.0);
     let rows = gate("no-yield", s);
     assert_completed("gate_submerged", &rows);
-    assert_trips("no yield stress", &rows, "gate_submerged", "surface_rms", &[0.19]);
+    assert_trips("no yield stress", &rows, "gate_submerged", "surface_rms", &[0.12, 0.19]);
 }

@@ -127,17 +127,17 @@ fn bad_input_exits_2_naming_it() {
     let dir = scratch("bad");
     let shipped = std::fs::read_to_string(data().join("gate_limits.toml")).unwrap();
     let bad = dir.join("limits.toml");
-    std::fs::write(&bad, shipped.replacen("limit = 0.0045", "limit = -0.0045", 1)).unwrap();
+    std::fs::write(&bad, shipped.replacen("limit = 0.0034", "limit = -0.0034", 1)).unwrap();
     let out = dir.join("out");
     let o = gate(&["--limits", path(&bad), "--out", path(&out)]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("limit[1]") && stderr.contains("\"gate_regular\""),
+        stderr.contains("limit[2]") && stderr.contains("\"gate_regular\""),
         "{stderr}"
     );
     assert!(
-        stderr.contains(".limit: -0.0045") && stderr.contains("a finite number >= 0"),
+        stderr.contains(".limit: -0.0034") && stderr.contains("a finite number >= 0"),
         "{stderr}"
     );
     assert!(!out.join("gate.md").exists(), "nothing is run or written");
