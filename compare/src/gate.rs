@@ -15,8 +15,7 @@ use std::path::{Path, PathBuf};
 
 /// The times of the paper's Figs. 8 and 9 [s].
 pub const PROFILE_TIMES: [f64; 2] = [0.12, 0.19];
-/// Grid step of the profile comparison [m].
-pub const PROFILE_STEP_M: f64 = 0.001;
+pub use crate::profile::PROFILE_STEP_M;
 
 /// Differences of the ISPH and VOF surfaces at one time.
 #[derive(Debug, Clone)]
@@ -103,11 +102,7 @@ pub struct GateReport {
 /// transient of the opening, to the end of the run.
 pub const FORCE_WINDOW_S: (f64, f64) = (0.05, 0.2);
 
-/// The x range the walls span [m].
-pub fn tank_x(scene: &Scene) -> (f64, f64) {
-    let xs = scene.walls.iter().flat_map(|w| w.points_m.iter().map(|p| p[0]));
-    xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
-}
+pub use crate::profile::tank_x;
 
 /// The ISPH and VOF free surfaces of `scene` at `times` overlaid in one figure
 /// (`surface_<name>`), with the scene's plates drawn, and their differences.

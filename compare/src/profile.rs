@@ -7,7 +7,17 @@
 //! it; a vertical line that meets no isoline has no eta.
 
 use crate::CompareError;
+use isph::Scene;
 use std::path::Path;
+
+/// Grid step of the profile comparison [m].
+pub const PROFILE_STEP_M: f64 = 0.001;
+
+/// The x range the walls span [m]: the tank a profile is compared over.
+pub fn tank_x(scene: &Scene) -> (f64, f64) {
+    let xs = scene.walls.iter().flat_map(|w| w.points_m.iter().map(|p| p[0]));
+    xs.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)))
+}
 
 /// Isolines of one surface file, each a list of (x, y) [m].
 pub fn read_isolines(path: &Path) -> Result<Vec<Vec<(f64, f64)>>, CompareError> {

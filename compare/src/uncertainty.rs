@@ -23,7 +23,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Station spacing of the band [m]: the profile step of every surface comparison.
-pub const STATION_STEP_M: f64 = crate::gate::PROFILE_STEP_M;
+pub const STATION_STEP_M: f64 = crate::profile::PROFILE_STEP_M;
 
 /// Cap of the region's order: the formal order of interFoam's spatial schemes.
 pub const MAX_ORDER: f64 = 2.0;
@@ -49,7 +49,7 @@ pub struct FlowRegion {
 /// initial length, the front over `NEAR_FIELD_M` behind the reference front `front_m`, and
 /// the flow between. Empty regions are left out.
 pub fn regions(scene: &Scene, front_m: Option<f64>) -> Vec<FlowRegion> {
-    let (x0, x1) = crate::gate::tank_x(scene);
+    let (x0, x1) = crate::profile::tank_x(scene);
     let plate = scene.walls.iter().find(|w| w.solid_side == SolidSide::Both);
     let mut out = match plate {
         Some(w) => {

@@ -18,7 +18,6 @@ use crate::geometry::Vec2;
 use crate::material::Material;
 use crate::particles::Particles;
 use crate::region::Region;
-use crate::scene::Scene;
 use serde::{Deserialize, Serialize};
 
 /// How the initial particles represent the scene's geometry (`numerics.placement`).
@@ -84,20 +83,24 @@ impl Placement {
     }
 }
 
-/// The initial fluid and wall particles of a scene, as its `numerics.placement` says.
-pub fn place(scene: &Scene, walls: &Walls) -> Particles {
-    let dx = scene.numerics.dx_m;
-    let materials = scene.materials();
-    let periodic_x = scene.periodic.as_ref().map(|p| (p.x_min_m, p.x_max_m));
-    let (mut fluid, wall) = match scene.numerics.placement {
+/// The initial fluid and wall particles of a scene (`Scene::initial_particles`): its materials
+/// (fluid first), its spacing dx [m], its `numerics.placement` and its periodic x range [m].
+pub fn place(
+    materials: &[Material],
+    dx: f64,
+    placement: Placement,
+    periodic_x: Option<(f64, f64)>,
+    walls: &Walls,
+) -> Particles {
+    let (mut fluid, wall) = match placement {
         Placement::Lattice => {
-            let origin = lattice_origin(scene);
+            let origin = lattice_origin(materials);
             (
-                lattice_fluid(&materials, walls, origin, dx),
+                lattice_fluid(materials, walls, origin, dx),
                 walls.lattice_particles(origin, dx, periodic_x),
             )
         }
-        Placement::Conforming => (conforming_fluid(&materials, walls, dx), walls.layered_particles()),
+        Placement::Conforming => (conforming_fluid(materials, walls, dx), walls.layered_particles()),
     };
     // regions may overlap: keep one particle per lattice site, in a fixed order, of the
     // last phase that claims the site
@@ -207,6 +210,6 @@ fn conforming_fluid(materials: &[Material], walls: &Walls, dx: f64) -> Vec<(Vec2
 
 /// The lattice is anchored at the lower-left corner of the first fluid region, so that a
 /// rectangular column against a wall gets exactly dx/2 of clearance.
-pub fn lattice_origin(scene: &Scene) -> Vec2 {
-    scene.fluid.regions[0].bbox().0
+fn lattice_origin(materials: &[Material]) -> Vec2 {
+    materials[0].regions[0].bbox().0
 }

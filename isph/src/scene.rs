@@ -167,6 +167,18 @@ impl Scene {
     }
 
     /// The fluids of the scene: `fluid` (phase 0), then `phases`.
+    /// The initial fluid and wall particles, placed as `numerics.placement` says.
+    pub fn initial_particles(&self, walls: &crate::boundary::Walls) -> crate::particles::Particles {
+        let periodic_x = self.periodic.as_ref().map(|p| (p.x_min_m, p.x_max_m));
+        crate::placement::place(
+            &self.materials(),
+            self.numerics.dx_m,
+            self.numerics.placement,
+            periodic_x,
+            walls,
+        )
+    }
+
     pub fn materials(&self) -> Vec<Material<'_>> {
         let first = Material {
             name: &self.fluid.name,

@@ -13,7 +13,7 @@
 //! cannot pass on the old placement.
 
 use isph::boundary::Walls;
-use isph::placement::{place, Placement};
+use isph::placement::Placement;
 use isph::Scene;
 use std::path::Path;
 
@@ -34,7 +34,7 @@ fn represented(dx: f64, placement: Placement) -> Represented {
     scene.numerics.placement = placement;
     scene.validate().unwrap();
     let walls = Walls::new(&scene.walls, dx, scene.h());
-    let p = place(&scene, &walls);
+    let p = scene.initial_particles(&walls);
     let (fluid, wall) = p.pos.split_at(p.n_fluid);
     // the plate's particles: inside its 6 mm about x = 0.153 m, above the bed
     let plate: Vec<f64> = wall

@@ -248,7 +248,7 @@ fn first_non_finite(
 impl Simulation {
     pub fn new(scene: Scene) -> Result<Self, SimError> {
         let walls = Walls::new(&scene.walls, scene.numerics.dx_m, scene.h());
-        let particles = crate::placement::place(&scene, &walls);
+        let particles = scene.initial_particles(&walls);
         if particles.n_fluid == 0 {
             return Err(SimError::NoFluid {
                 scene: scene.name.clone(),
