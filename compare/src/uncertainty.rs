@@ -279,22 +279,31 @@ pub fn band_markdown(rows: &[(f64, Band)], cells_m: [f64; 3]) -> String {
         cells_m[2] * 1e3
     );
     for (t, b) in rows {
-        writeln!(
-            md,
-            "| {t} | {} | {:.3}-{:.3} | {:.2} | {:.2} | {:.2} | {:.0} % | {} |",
-            b.region,
-            b.x_min_m,
-            b.x_max_m,
-            b.order,
-            b.band_rms_m * 1e3,
-            b.difference_rms_m * 1e3,
-            100.0 * b.inside_fraction,
-            b.verdict()
-        )
-        .unwrap();
+        writeln!(md, "| {t} | {} |", band_cells(b, false)).unwrap();
     }
     md.push('\n');
     md
+}
+
+/// The cells of one band row after its time (and spacing): region, x range, [stations
+/// (monotone),] order, band, difference, stations inside, verdict.
+pub fn band_cells(b: &Band, with_stations: bool) -> String {
+    let stations = if with_stations {
+        format!(" {} ({}) |", b.stations, b.monotone)
+    } else {
+        String::new()
+    };
+    format!(
+        "{} | {:.3}-{:.3} |{stations} {:.2} | {:.2} | {:.2} | {:.0} % | {}",
+        b.region,
+        b.x_min_m,
+        b.x_max_m,
+        b.order,
+        b.band_rms_m * 1e3,
+        b.difference_rms_m * 1e3,
+        100.0 * b.inside_fraction,
+        b.verdict()
+    )
 }
 
 fn median(v: &mut [f64]) -> Option<f64> {

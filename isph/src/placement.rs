@@ -133,15 +133,19 @@ pub fn place(
     }
 }
 
+/// Every region of every material with the material's phase index, in scene order.
+fn phase_regions<'a>(materials: &'a [Material]) -> impl Iterator<Item = (u8, &'a Region)> + 'a {
+    materials
+        .iter()
+        .enumerate()
+        .flat_map(|(k, m)| m.regions.iter().map(move |r| (k as u8, r)))
+}
+
 /// Fluid sites of the one lattice of spacing dx at `origin`: those inside a region and at least
 /// dx/2 from every wall.
 fn lattice_fluid(materials: &[Material], walls: &Walls, origin: Vec2, dx: f64) -> Vec<(Vec2, u8)> {
     let mut fluid = Vec::new();
-    for (phase, region) in materials
-        .iter()
-        .enumerate()
-        .flat_map(|(k, m)| m.regions.iter().map(move |r| (k as u8, r)))
-    {
+    for (phase, region) in phase_regions(materials) {
         let (lo, hi) = region.bbox();
         let i0 = ((lo.x - origin.x) / dx - 0.5).floor() as i64;
         let i1 = ((hi.x - origin.x) / dx).ceil() as i64;
@@ -186,11 +190,7 @@ pub fn conforming_grid(w: f64, h: f64, dx: f64) -> (usize, usize) {
 /// sites closer to a wall than half the grid's smaller spacing.
 fn conforming_fluid(materials: &[Material], walls: &Walls, dx: f64) -> Vec<(Vec2, u8)> {
     let mut fluid = Vec::new();
-    for (phase, region) in materials
-        .iter()
-        .enumerate()
-        .flat_map(|(k, m)| m.regions.iter().map(move |r| (k as u8, r)))
-    {
+    for (phase, region) in phase_regions(materials) {
         let (lo, hi) = region.bbox();
         let (w, h) = (hi.x - lo.x, hi.y - lo.y);
         let (nx, ny) = conforming_grid(w, h, dx);

@@ -209,22 +209,12 @@ fn band_table(bands: &[BandRow]) -> String {
          |---:|---:|---|---|---:|---:|---:|---:|---:|---|\n",
     );
     for r in bands {
-        let b = &r.band;
         writeln!(
             md,
-            "| {} | {:.3} | {} | {:.3}-{:.3} | {} ({}) | {:.2} | {:.2} | {:.2} | {:.0} % | {} |",
+            "| {} | {:.3} | {} |",
             r.t_s,
             r.isph_h_m * 1e3,
-            b.region,
-            b.x_min_m,
-            b.x_max_m,
-            b.stations,
-            b.monotone,
-            b.order,
-            b.band_rms_m * 1e3,
-            b.difference_rms_m * 1e3,
-            100.0 * b.inside_fraction,
-            b.verdict()
+            crate::uncertainty::band_cells(&r.band, true)
         )
         .unwrap();
     }
