@@ -211,18 +211,8 @@ pub fn band(reference: &ReferenceLevels, result: &[Vec<(f64, f64)>], region: &Fl
 /// and those of its subdirectories with a `summary.json`, as (cell size [m], directory), finest
 /// first.
 pub fn committed_levels(reference: &Path) -> Vec<(f64, PathBuf)> {
-    let mut dirs = vec![reference.to_path_buf()];
-    if let Ok(entries) = std::fs::read_dir(reference) {
-        let mut sub: Vec<PathBuf> = entries
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.is_dir())
-            .collect();
-        sub.sort();
-        dirs.extend(sub);
-    }
-    let mut levels: Vec<(f64, PathBuf)> = dirs
+    let mut levels: Vec<(f64, PathBuf)> = crate::vof::result_dirs(reference)
         .into_iter()
-        .filter(|d| d.join("summary.json").is_file())
         .filter_map(|d| {
             let r = crate::vof::read_result(d.clone(), "committed").ok()?;
             r.cell_m.is_finite().then_some((r.cell_m, d))

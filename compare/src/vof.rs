@@ -62,14 +62,11 @@ pub fn vof_result(scene: &Scene, data: &Path, out: &Path, mode: VofMode, np: usi
     Ok(result)
 }
 
-/// The committed VOF result of `scene` made at `cell_m`: `data/reference/<scene>/` or one of
-/// its subdirectories (such as `coarse_5mm/`) whose summary.json has that cell size and whose
-/// scene.toml has the scene's vof.max_dt_s (a convergence level's step cap, which its rule
-/// sets). Checked against the scene like any committed reference; None if there is none.
-pub fn committed_at(scene: &Scene, data: &Path, cell_m: f64) -> Result<Option<VofResult>, CompareError> {
-    let base = data.join("reference").join(&scene.name);
-    let mut dirs = vec![base.clone()];
-    if let Ok(entries) = std::fs::read_dir(&base) {
+/// The result directories of one committed reference: `base` itself and its subdirectories
+/// (such as `coarse_5mm/`), in name order, those with a `summary.json`.
+pub fn result_dirs(base: &Path) -> Vec<PathBuf> {
+    let mut dirs = vec![base.to_path_buf()];
+    if let Ok(entries) = std::fs::read_dir(base) {
         let mut subs: Vec<PathBuf> = entries
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.is_dir())
@@ -77,10 +74,16 @@ pub fn committed_at(scene: &Scene, data: &Path, cell_m: f64) -> Result<Option<Vo
         subs.sort();
         dirs.extend(subs);
     }
-    for dir in dirs {
-        if !dir.join("summary.json").is_file() {
-            continue;
-        }
+    dirs.retain(|d| d.join("summary.json").is_file());
+    dirs
+}
+
+/// The committed VOF result of `scene` made at `cell_m`: `data/reference/<scene>/` or one of
+/// its subdirectories (such as `coarse_5mm/`) whose summary.json has that cell size and whose
+/// scene.toml has the scene's vof.max_dt_s (a convergence level's step cap, which its rule
+/// sets). Checked against the scene like any committed reference; None if there is none.
+pub fn committed_at(scene: &Scene, data: &Path, cell_m: f64) -> Result<Option<VofResult>, CompareError> {
+    for dir in result_dirs(&data.join("reference").join(&scene.name)) {
         let r = read_result(dir, "committed")?;
         if (r.cell_m - cell_m).abs() <= 1e-9 * cell_m && same_max_dt(scene, &r.dir) {
             check_committed(scene, &r, cell_m)?;
