@@ -8,7 +8,7 @@
 //!   (the scene error and the shared range checks); each table's type and checks live with the
 //!   physics below (`pressure::config`, `viscosity::config`, `boundary::config`, `timestep`,
 //!   `rheology`, `region`, `material`, `turbulence`, `shifting`, `output`, `vof`);
-//! - particles: `particles` (structure of arrays), `placement` (the initial lattice), `region`
+//! - particles: `particles` (structure of arrays), `placement` (the initial particles: lattice or conforming), `region`
 //!   (rectangles and polygons of initial fluid), `material` (the fluids of a scene);
 //! - SPH operators: `kernel` (Eq. 10 and the full-lattice kernel sum), `neighbours` (cell lists,
 //!   Verlet refresh), `geometry` (vectors, polylines);
