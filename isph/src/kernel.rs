@@ -24,6 +24,8 @@ pub struct Kernel {
     /// Smoothing length [m].
     pub h: f64,
     norm: f64,
+    /// norm / h^2, the factor of dW/dr / r.
+    norm_f: f64,
 }
 
 impl Kernel {
@@ -34,7 +36,12 @@ impl Kernel {
             // Wendland C2 in 2-D with support 2h: 7 / (4 pi h^2)
             KernelKind::WendlandC2 => 7.0 / (4.0 * PI * h * h),
         };
-        Self { kind, h, norm }
+        Self {
+            kind,
+            h,
+            norm,
+            norm_f: norm / (h * h),
+        }
     }
 
     /// Support radius [m]: W(r) = 0 for r >= 2h.
@@ -100,7 +107,7 @@ impl Kernel {
     #[inline]
     pub fn dw_over_r(&self, r: f64) -> f64 {
         let q = r / self.h;
-        let n = self.norm / (self.h * self.h);
+        let n = self.norm_f;
         match self.kind {
             KernelKind::CubicSpline => {
                 if q < 1.0 {
@@ -118,6 +125,34 @@ impl Kernel {
                     -n * 5.0 * t * t * t
                 } else {
                     0.0
+                }
+            }
+        }
+    }
+
+    /// (W(r), (dW/dr)/r), the same bits as `w` and `dw_over_r`, in one evaluation: the
+    /// neighbour lists' pair data.
+    #[inline]
+    pub fn w_and_dw_over_r(&self, r: f64) -> (f64, f64) {
+        let q = r / self.h;
+        let (n, nf) = (self.norm, self.norm_f);
+        match self.kind {
+            KernelKind::CubicSpline => {
+                if q < 1.0 {
+                    (n * (1.0 - 1.5 * q * q + 0.75 * q * q * q), nf * (-3.0 + 2.25 * q))
+                } else if q < 2.0 {
+                    let t = 2.0 - q;
+                    (n * 0.25 * t * t * t, -nf * 0.75 * t * t / q)
+                } else {
+                    (0.0, 0.0)
+                }
+            }
+            KernelKind::WendlandC2 => {
+                if q < 2.0 {
+                    let t = 1.0 - 0.5 * q;
+                    (n * t * t * t * t * (2.0 * q + 1.0), -nf * 5.0 * t * t * t)
+                } else {
+                    (0.0, 0.0)
                 }
             }
         }
@@ -168,6 +203,7 @@ mod tests {
                 let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
                 assert_relative_eq!(k.dw(r), fd, max_relative = 1e-5);
                 assert_relative_eq!(k.dw_over_r(r), k.dw(r) / r, max_relative = 1e-12);
+                assert_eq!(k.w_and_dw_over_r(r), (k.w(r), k.dw_over_r(r)));
             }
         }
     }

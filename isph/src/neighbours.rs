@@ -15,6 +15,11 @@ use crate::kernel::Kernel;
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
+/// Cells per kernel support: a particle scans the BLOCK x BLOCK cells around its own. With
+/// cells of half the support a 5 x 5 block covers (5/2)^2 = 6.25 supports squared against the
+/// 9 of a 3 x 3 block of whole-support cells, so 30 % fewer candidates.
+const REACH: usize = 2;
+const BLOCK: usize = 2 * REACH + 1;
 
 /// Neighbour lists in compressed-row form.
 #[derive(Debug, Clone, Default)]
@@ -29,8 +34,6 @@ pub struct Neighbours {
     pub w: Vec<f64>,
     /// (dW/dr)/r [1/m^4]: grad_i W_ij = f * r_ij.
     pub f: Vec<f64>,
-    /// Particle i of each pair (the row it belongs to).
-    pub i: Vec<u32>,
 }
 
 impl Neighbours {
@@ -120,16 +123,18 @@ impl Grid {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        // Cells of at least the support, so that the 3 x 3 cells around a particle hold all its
-        // neighbours. A particle flung far away must not make more cells than memory holds: past
-        // 4 cells per particle the cells grow (the search stays complete, only slower).
+        // Cells of at least support / REACH, so that the (2 REACH + 1)^2 cells around a particle
+        // hold all its neighbours. A particle flung far away must not make more cells than
+        // memory holds: past 8 cells per particle the cells grow (the search stays complete,
+        // only slower).
+        let support = support / REACH as f64;
         let span = hi - lo;
         let natural_x = match periodic {
             Some(p) => (p.length() / support).floor().max(1.0),
             None => (span.x / support).floor() + 1.0,
         };
         let natural_y = (span.y / support).floor() + 1.0;
-        let limit = (4 * pos.len()).max(1024) as f64;
+        let limit = (8 * pos.len()).max(1024) as f64;
         let scale = (natural_x * natural_y / limit).sqrt().max(1.0);
         // clamped to the limit: with one particle flung 1e30 m along x the square-root scaling
         // alone left 5e16 columns (found by the checkpoint fuzz)
@@ -139,7 +144,7 @@ impl Grid {
             Some(p) => {
                 lo.x = p.x_min;
                 let n = natural_x.min(max_nx);
-                (n as usize, p.length() / n, n >= 3.0)
+                (n as usize, p.length() / n, n >= BLOCK as f64)
             }
             None => {
                 let n = natural_x.min(max_nx);
@@ -184,36 +189,37 @@ impl Grid {
         (ix, iy)
     }
 
-    /// The runs of `sorted` that hold the 3 x 3 cells around cell (ix, iy), row by row and,
-    /// within a row, cell by cell from left to right (the order of the lists). A row's cells are
-    /// consecutive in `sorted` except where a periodic row wraps, which splits it.
+    /// The runs of `sorted` that hold the BLOCK x BLOCK cells around cell (ix, iy), row by row
+    /// and, within a row, cell by cell from left to right (the order of the lists). A row's
+    /// cells are consecutive in `sorted` except where a periodic row wraps, which splits it.
     fn block_runs(&self, ix: usize, iy: usize, runs: &mut Vec<std::ops::Range<usize>>) {
         runs.clear();
-        for dy in -1i64..=1 {
+        let reach = REACH as i64;
+        for dy in -reach..=reach {
             let cy = iy as i64 + dy;
             if cy < 0 || cy >= self.ny as i64 {
                 continue;
             }
             let row = cy as usize * self.nx;
             if self.periodic {
-                if self.nx < 3 {
-                    // fewer than 3 columns: every cell of the row once
+                if self.nx < BLOCK {
+                    // fewer columns than the block: every cell of the row once
                     runs.push(self.cell_start[row]..self.cell_start[row + self.nx]);
                     continue;
                 }
-                for dxc in -1i64..=1 {
+                for dxc in -reach..=reach {
                     let cx = (ix as i64 + dxc).rem_euclid(self.nx as i64) as usize;
                     let a = self.cell_start[row + cx];
                     let b = self.cell_start[row + cx + 1];
                     // extend the previous run when this cell follows it in memory
                     match runs.last_mut() {
-                        Some(last) if last.end == a && dxc > -1 => last.end = b,
+                        Some(last) if last.end == a && dxc > -reach => last.end = b,
                         _ => runs.push(a..b),
                     }
                 }
             } else {
-                let lo = ix.saturating_sub(1);
-                let hi = (ix + 1).min(self.nx - 1);
+                let lo = ix.saturating_sub(REACH);
+                let hi = (ix + REACH).min(self.nx - 1);
                 runs.push(self.cell_start[row + lo]..self.cell_start[row + hi + 1]);
             }
         }
@@ -227,178 +233,173 @@ impl Grid {
 }
 
 /// Builds the neighbour lists of all particles at positions `pos`, of which the first `n_fluid`
-/// are fluid.
+/// are fluid: every pair closer than the kernel's support.
+///
+/// One pass over fixed chunks of particles: each chunk scans its particles' 3 x 3 cell blocks
+/// into buffers of its own (positions in cell order as separate x and y arrays, so a row of
+/// the block is one contiguous run of each), evaluates the kernel over its accepted pairs in a
+/// second, branch-light loop, and the chunks are joined in order, so the lists are identical
+/// for any number of threads. (Measured 2026-12-17 on the K-O dam break at 0.3 s, 5,702
+/// particles, 1 thread: 3.8 ms a build with a counting pass, a zero-filled output and a filling
+/// pass; the numbers after this version are in docs/validation.md.)
 pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<PeriodicX>) -> Neighbours {
-    build_with_skin(pos, n_fluid, kernel, periodic, 0.0)
-}
-
-/// As `build`, but listing pairs up to the support plus `skin` [m] (a Verlet list): pairs beyond
-/// the support carry W = 0, and `refresh` can move the list to positions that moved by less
-/// than skin / 2 each.
-pub fn build_with_skin(
-    pos: &[Vec2],
-    n_fluid: usize,
-    kernel: &Kernel,
-    periodic: Option<PeriodicX>,
-    skin: f64,
-) -> Neighbours {
-    let support = kernel.support() + skin;
+    let support = kernel.support();
     let grid = Grid::new(pos, support, periodic);
     let n = pos.len();
     let search = Search {
-        // positions in cell order: the cells of one row of the 3 x 3 block are consecutive, so
-        // a particle scans three contiguous runs of this array
-        sorted_pos: grid.sorted.iter().map(|&k| pos[k as usize]).collect(),
+        xs: grid.sorted.iter().map(|&k| pos[k as usize].x).collect(),
+        ys: grid.sorted.iter().map(|&k| pos[k as usize].y).collect(),
         grid,
         pos,
         n_fluid,
         periodic,
         r2max: support * support,
     };
-    // two passes over fixed chunks of particles: count each row, then fill the rows in place,
-    // so the lists are written once, in order, for any number of threads
-    let chunks: Vec<std::ops::Range<usize>> = (0..n.div_ceil(CHUNK))
-        .map(|c| c * CHUNK..((c + 1) * CHUNK).min(n))
+    let chunks: Vec<ChunkLists> = (0..n.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| search.chunk(c * CHUNK..((c + 1) * CHUNK).min(n), kernel))
         .collect();
-    let counts: Vec<Vec<usize>> = chunks
-        .par_iter()
-        .map(|range| {
-            let mut scratch = Scratch::default();
-            range
-                .clone()
-                .map(|i| {
-                    let mut c = 0;
-                    search.for_each(i, &mut scratch, |_, _, _| c += 1);
-                    c
-                })
-                .collect()
-        })
-        .collect();
-    let mut start = Vec::with_capacity(n + 1);
-    start.push(0);
-    for c in counts.iter().flatten() {
-        start.push(start.last().unwrap() + c);
-    }
-    let total = start[n];
+    let total: usize = chunks.iter().map(|c| c.j.len()).sum();
     let mut out = Neighbours {
-        j: vec![0; total],
-        rij: vec![Vec2::zeros(); total],
-        w: vec![0.0; total],
-        f: vec![0.0; total],
-        i: vec![0; total],
-        start,
+        start: Vec::with_capacity(n + 1),
+        j: Vec::with_capacity(total),
+        rij: Vec::with_capacity(total),
+        w: Vec::with_capacity(total),
+        f: Vec::with_capacity(total),
     };
-    // each chunk's pairs are one contiguous slice of every array
-    let mut parts = Vec::with_capacity(chunks.len());
-    {
-        let (mut j, mut rij, mut w, mut f, mut ii) = (
-            &mut out.j[..],
-            &mut out.rij[..],
-            &mut out.w[..],
-            &mut out.f[..],
-            &mut out.i[..],
-        );
-        for range in &chunks {
-            let len = out.start[range.end] - out.start[range.start];
-            let (j0, j1) = j.split_at_mut(len);
-            let (r0, r1) = rij.split_at_mut(len);
-            let (w0, w1) = w.split_at_mut(len);
-            let (f0, f1) = f.split_at_mut(len);
-            let (i0, i1) = ii.split_at_mut(len);
-            parts.push((range.clone(), j0, r0, w0, f0, i0));
-            (j, rij, w, f, ii) = (j1, r1, w1, f1, i1);
+    out.start.push(0);
+    for c in &chunks {
+        for &len in &c.len {
+            out.start.push(out.start.last().unwrap() + len as usize);
         }
+        out.j.extend_from_slice(&c.j);
+        out.rij.extend_from_slice(&c.rij);
+        out.w.extend_from_slice(&c.w);
+        out.f.extend_from_slice(&c.f);
     }
-    parts.into_par_iter().for_each(|(range, js, rs, ws, fs, is)| {
-        let mut scratch = Scratch::default();
-        let mut q = 0;
-        for i in range {
-            search.for_each(i, &mut scratch, |j, d, r2| {
-                let r = r2.sqrt();
-                js[q] = j as u32;
-                rs[q] = d;
-                ws[q] = kernel.w(r);
-                fs[q] = kernel.dw_over_r(r);
-                is[q] = i as u32;
-                q += 1;
-            });
-        }
-    });
     out
+}
+
+/// One row's candidates, reused from row to row.
+#[derive(Default)]
+struct Scratch {
+    j: Vec<u32>,
+    d: Vec<Vec2>,
+}
+
+/// The lists of one chunk of rows.
+#[derive(Default)]
+struct ChunkLists {
+    len: Vec<u32>,
+    j: Vec<u32>,
+    rij: Vec<Vec2>,
+    w: Vec<f64>,
+    f: Vec<f64>,
 }
 
 /// The cell grid and what a particle's scan of it needs.
 struct Search<'a> {
     grid: Grid,
-    sorted_pos: Vec<Vec2>,
+    /// Positions in cell order (`grid.sorted`), x and y apart.
+    xs: Vec<f64>,
+    ys: Vec<f64>,
     pos: &'a [Vec2],
     n_fluid: usize,
     periodic: Option<PeriodicX>,
     r2max: f64,
 }
 
-/// Per-thread buffers of a scan.
-#[derive(Default)]
-struct Scratch {
-    runs: Vec<std::ops::Range<usize>>,
-    by_index: Vec<usize>,
-}
-
 impl Search<'_> {
-    /// Calls `pair(j, r_ij, r_ij^2)` for every neighbour j of particle i within the search
-    /// radius, in list order: cell by cell, and within a cell in particle order.
-    #[inline]
-    fn for_each(&self, i: usize, s: &mut Scratch, mut pair: impl FnMut(usize, Vec2, f64)) {
-        let grid = &self.grid;
-        let pi = self.pos[i];
-        let (ix, iy) = grid.coords(pi);
-        grid.block_runs(ix, iy, &mut s.runs);
-        if grid.periodic && grid.nx < 3 {
-            // a periodic grid of fewer than 3 columns: whole rows, in particle order
-            s.by_index.clear();
-            s.by_index.extend(s.runs.iter().flat_map(|r| r.clone()));
-            s.by_index.sort_unstable_by_key(|&k| grid.sorted[k]);
-            s.runs.clear();
-            s.runs.extend(s.by_index.iter().map(|&k| k..k + 1));
-        }
-        let fluid_i = i < self.n_fluid;
-        for run in &s.runs {
-            for k in run.clone() {
-                let j = grid.sorted[k] as usize;
-                if j == i || (!fluid_i && j >= self.n_fluid) {
-                    continue;
-                }
-                let mut d = pi - self.sorted_pos[k];
-                if let Some(p) = self.periodic {
+    /// The rows `range`: pairs in list order (cell by cell, within a cell in particle order).
+    fn chunk(&self, range: std::ops::Range<usize>, kernel: &Kernel) -> ChunkLists {
+        let mut out = ChunkLists {
+            len: Vec::with_capacity(range.len()),
+            j: Vec::with_capacity(range.len() * 24),
+            rij: Vec::with_capacity(range.len() * 24),
+            ..ChunkLists::default()
+        };
+        let mut runs = Vec::with_capacity(9);
+        let mut scratch = Scratch::default();
+        for i in range {
+            let before = out.j.len();
+            self.runs_of(i, &mut runs);
+            match self.periodic {
+                None => self.scan(i, &runs, &mut scratch, &mut out, |d| d),
+                Some(p) => self.scan(i, &runs, &mut scratch, &mut out, |mut d: Vec2| {
                     d.x = p.image(d.x);
-                }
-                let r2 = d.norm_squared();
-                if r2 < self.r2max {
-                    pair(j, d, r2);
-                }
+                    d
+                }),
             }
+            out.len.push((out.j.len() - before) as u32);
+        }
+        // the kernel over the accepted pairs, apart from the branchy scan
+        let (w, f) = (&mut out.w, &mut out.f);
+        w.reserve_exact(out.rij.len());
+        f.reserve_exact(out.rij.len());
+        for d in &out.rij {
+            let (wq, fq) = kernel.w_and_dw_over_r(d.norm());
+            w.push(wq);
+            f.push(fq);
+        }
+        out
+    }
+
+    /// The runs of cell-ordered positions particle i scans (see `Grid::block_runs`).
+    fn runs_of(&self, i: usize, runs: &mut Vec<std::ops::Range<usize>>) {
+        let grid = &self.grid;
+        let (ix, iy) = grid.coords(self.pos[i]);
+        grid.block_runs(ix, iy, runs);
+        if grid.periodic && grid.nx < BLOCK {
+            // a periodic grid of fewer columns than the block: whole rows, in particle order
+            let mut by_index: Vec<usize> = runs.iter().flat_map(|r| r.clone()).collect();
+            by_index.sort_unstable_by_key(|&k| grid.sorted[k]);
+            runs.clear();
+            runs.extend(by_index.iter().map(|&k| k..k + 1));
         }
     }
-}
 
-/// Recomputes the pair data of a Verlet list for new positions (same pairs).
-pub fn refresh(nb: &mut Neighbours, pos: &[Vec2], kernel: &Kernel, periodic: Option<PeriodicX>) {
-    let (is, js) = (&nb.i, &nb.j);
-    nb.rij
-        .par_iter_mut()
-        .zip(nb.w.par_iter_mut())
-        .zip(nb.f.par_iter_mut())
-        .enumerate()
-        .for_each(|(q, ((d, w), f))| {
-            let mut r = pos[is[q] as usize] - pos[js[q] as usize];
-            if let Some(p) = periodic {
-                r.x = p.image(r.x);
+    /// Appends every neighbour of i in `runs` to `out` (j and r_ij, `image` taking the
+    /// minimum image): fluid particles list all particles but themselves, walls only fluid.
+    /// Branch-free: every candidate is written to the scratch row and the row's end advances
+    /// only past the accepted ones (about a third of a 3 x 3 block is within the support, so a
+    /// branch on it would be mispredicted often).
+    #[inline(never)]
+    fn scan(
+        &self,
+        i: usize,
+        runs: &[std::ops::Range<usize>],
+        scratch: &mut Scratch,
+        out: &mut ChunkLists,
+        image: impl Fn(Vec2) -> Vec2,
+    ) {
+        let pi = self.pos[i];
+        let (sorted, xs, ys) = (&self.grid.sorted, &self.xs, &self.ys);
+        let j_max = if i < self.n_fluid {
+            u32::MAX
+        } else {
+            self.n_fluid as u32
+        };
+        let candidates: usize = runs.iter().map(|r| r.len()).sum();
+        if scratch.j.len() < candidates {
+            scratch.j.resize(candidates, 0);
+            scratch.d.resize(candidates, Vec2::zeros());
+        }
+        let (sj, sd) = (&mut scratch.j[..candidates], &mut scratch.d[..candidates]);
+        let (px, py, r2max, me) = (pi.x, pi.y, self.r2max, i as u32);
+        let mut n = 0;
+        for run in runs {
+            let (xs, ys, js) = (&xs[run.clone()], &ys[run.clone()], &sorted[run.clone()]);
+            for ((&x, &y), &j) in xs.iter().zip(ys).zip(js) {
+                let d = image(Vec2::new(px - x, py - y));
+                let keep = (d.x * d.x + d.y * d.y < r2max) & (j != me) & (j < j_max);
+                sj[n] = j;
+                sd[n] = d;
+                n += usize::from(keep);
             }
-            let len = r.norm();
-            *d = r;
-            *w = kernel.w(len);
-            *f = kernel.dw_over_r(len);
-        });
+        }
+        out.j.extend_from_slice(&sj[..n]);
+        out.rij.extend_from_slice(&sd[..n]);
+    }
 }
 
 #[cfg(test)]
@@ -435,15 +436,36 @@ mod tests {
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         let pos: Vec<Vec2> = (0..700).map(|_| Vec2::new(rnd(), 0.5 * rnd())).collect();
+        // a periodic strip narrower than the cell block (0.1 m against 5 cells of 0.03 m)
+        let narrow: Vec<Vec2> = (0..300).map(|_| Vec2::new(0.1 * rnd(), 0.5 * rnd())).collect();
         let k = Kernel::new(KernelKind::CubicSpline, 0.03);
-        for periodic in [None, Some(PeriodicX { x_min: 0.0, x_max: 1.0 })] {
-            let nb = build(&pos, 500, &k, periodic);
-            let reference = brute(&pos, 500, k.support(), periodic);
+        for (pos, periodic) in [
+            (&pos, None),
+            (&pos, Some(PeriodicX { x_min: 0.0, x_max: 1.0 })),
+            (&narrow, Some(PeriodicX { x_min: 0.0, x_max: 0.1 })),
+            (
+                &narrow,
+                Some(PeriodicX {
+                    x_min: 0.0,
+                    x_max: 0.16,
+                }),
+            ),
+        ] {
+            let nb = build(pos, 200, &k, periodic);
+            assert_eq!(nb.start.len(), pos.len() + 1);
+            let reference = brute(pos, 200, k.support(), periodic);
             for (i, expected) in reference.iter().enumerate() {
                 // lists run cell by cell; as sets they must equal the brute-force ones
                 let mut got = nb.j[nb.range(i)].to_vec();
                 got.sort_unstable();
                 assert_eq!(&got, expected, "particle {i}");
+                for q in nb.range(i) {
+                    let mut d = pos[i] - pos[nb.j[q] as usize];
+                    if let Some(p) = periodic {
+                        d.x = p.image(d.x);
+                    }
+                    assert_eq!((nb.rij[q], nb.w[q], nb.f[q]), (d, k.w(d.norm()), k.dw_over_r(d.norm())));
+                }
             }
         }
     }

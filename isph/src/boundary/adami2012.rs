@@ -95,8 +95,13 @@ impl WallPressure {
                 }
                 let raw = s * self.inv_wsum[k] + self.kappa[k];
                 if clip {
-                    // a wall particle with no fluid neighbour is dry as well
-                    *d = raw < 0.0 || self.inv_wsum[k] == 0.0 && nb.range(w).is_empty();
+                    // Only a negative extrapolation holds the wall for the next step. A wall
+                    // particle with no fluid neighbour reads 0 here but is not held: the fluid
+                    // may reach it within the step, and a hold would lag the bed's wetting at a
+                    // front by a step (measured on the mud dam break when the lists lost their
+                    // Verlet skin, whose zero pairs had kept such rows non-empty: KE -0.6 % at
+                    // 0.2 s, front -1.4 % at 0.6 s). Probes see it dry (`Simulation::probe_dry`).
+                    *d = raw < 0.0;
                     *pw = raw.max(0.0);
                 } else {
                     *d = false;

@@ -86,7 +86,7 @@ impl RunOutputs<'_> {
                 &sim.particles,
                 &sim.kernel,
                 sim.periodic,
-                &sim.wall.dry,
+                &sim.probe_dry(),
                 &out.pressure_probes_m,
             ));
             st.probe_rows.push(row);

@@ -117,7 +117,7 @@ pub struct StepReport {
 pub(crate) struct StepState {
     /// [s]
     pub dt: f64,
-    /// Neighbours at r_t with a skin (viscous scenes).
+    /// Neighbours at r_t (viscous scenes).
     pub nb_start: Option<Neighbours>,
     /// Predicted velocity V* of the fluid particles [m/s].
     pub vstar: Vec<Vec2>,
@@ -359,6 +359,16 @@ impl Simulation {
     /// Wall particles held at P = 0 because they are above the free surface.
     pub fn wall_dry(&self) -> &[bool] {
         &self.wall.dry
+    }
+
+    /// Wall particles a pressure probe leaves out: held dry, or without a fluid neighbour at the
+    /// last projection (their pressure is 0 for want of fluid, not measured).
+    pub fn probe_dry(&self) -> Vec<bool> {
+        let nf = self.particles.n_fluid;
+        let lists = self.nb_star.start.len() == self.particles.len() + 1;
+        (0..self.particles.n_wall())
+            .map(|k| self.wall.dry[k] || (lists && self.nb_star.range(nf + k).is_empty()))
+            .collect()
     }
 
     /// Neighbours at the present positions.

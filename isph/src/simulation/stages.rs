@@ -1,8 +1,7 @@
 //! The stages of a time step (paper Sec. 3b), each a free function over the simulation and the
 //! step's intermediate arrays:
 //!
-//! 1. `neighbours_start`: for a viscous scene, neighbours at r_t with a skin that covers the
-//!    predictor's displacement, refreshed at r* below (a Verlet list);
+//! 1. `neighbours_start`: for a viscous scene, neighbours at r_t;
 //! 2. `viscous_predictor` or `predictor`: V* = V_t + (g + (1/rho) div tau) dt (Eqs. 13-14);
 //! 3. `drift`: r* = r_t + V_t dt (Eq. 12), periodic wrap;
 //! 4. `neighbours`: at r*;
@@ -19,7 +18,6 @@
 
 use super::{first_non_finite, SimError, Simulation, StepState};
 use crate::geometry::Vec2;
-use crate::neighbours;
 use crate::pressure;
 use crate::shifting;
 use rayon::prelude::*;
@@ -127,14 +125,7 @@ impl Stage {
 }
 
 fn neighbours_start(sim: &mut Simulation, st: &mut StepState) {
-    let skin = 2.0 * crate::diagnostics::max_speed(&sim.particles) * st.dt * 1.000_001 + 1e-12 * sim.kernel.h;
-    st.nb_start = Some(neighbours::build_with_skin(
-        &sim.particles.pos,
-        sim.particles.n_fluid,
-        &sim.kernel,
-        sim.periodic,
-        skin,
-    ));
+    st.nb_start = Some(sim.neighbours_now());
 }
 
 fn viscous_predictor(sim: &mut Simulation, st: &mut StepState) {
@@ -182,13 +173,8 @@ fn drift(sim: &mut Simulation, st: &mut StepState) {
 }
 
 fn neighbours_at_predicted(sim: &mut Simulation, st: &mut StepState) {
-    st.nb = match st.nb_start.take() {
-        Some(mut nb) => {
-            neighbours::refresh(&mut nb, &sim.particles.pos, &sim.kernel, sim.periodic);
-            nb
-        }
-        None => sim.neighbours_now(),
-    };
+    st.nb_start = None;
+    st.nb = sim.neighbours_now();
 }
 
 fn density_and_surface(sim: &mut Simulation, st: &mut StepState) {
