@@ -205,19 +205,31 @@ fn main() -> ExitCode {
 
 fn real_main() -> Result<(), String> {
     let cli = Cli::parse();
-    match cli.command {
+    let threads = match &cli.command {
+        Command::Run { threads, .. } | Command::Bench { threads, .. } => *threads,
+        Command::Check { .. } => None,
+    };
+    set_threads(threads)?;
+    // The command runs on a worker of the pool, so that its parallel loops start there instead
+    // of being handed over from the main thread and waited for, loop by loop (measured on the
+    // K-O dam break, 1 thread: the main thread's sched_yield and futex calls were 5 % of the
+    // CPU time).
+    rayon::scope(|_| dispatch(cli.command))
+}
+
+fn dispatch(command: Command) -> Result<(), String> {
+    match command {
         Command::Run {
             scene,
             resume,
             out,
             dx,
             t_end,
-            threads,
+            threads: _,
             quiet,
             checkpoint_every,
             inject_nan,
         } => {
-            set_threads(threads)?;
             let control = Control {
                 quiet,
                 fault: inject_nan,
@@ -299,10 +311,8 @@ fn real_main() -> Result<(), String> {
             viscosity,
             t_end,
             max_wall,
-            threads,
             ..
         } if !scene.is_empty() => {
-            set_threads(threads)?;
             for path in &scene {
                 bench_scene(path, &viscosity, t_end, max_wall)?;
             }
@@ -311,11 +321,9 @@ fn real_main() -> Result<(), String> {
         Command::Bench {
             sizes,
             steps,
-            threads,
             preconditioners,
             ..
         } => {
-            set_threads(threads)?;
             let kinds = preconditioners
                 .iter()
                 .map(|s| {
