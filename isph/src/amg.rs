@@ -331,8 +331,9 @@ fn hybrid_gauss_seidel(a: &CsMat<f64>, inv_diag: &[f64], b: &[f64], x: &mut [f64
         // one block: plain Gauss-Seidel (the same operations as the blocked sweep)
         let mut row = |i: usize| {
             let mut s = b[i];
-            for p in ip[i]..ip[i + 1] {
-                s -= val[p] * x[idx[p]];
+            let (lo, hi) = (ip[i], ip[i + 1]);
+            for (v, &j) in val[lo..hi].iter().zip(&idx[lo..hi]) {
+                s -= v * x[j];
             }
             x[i] += s * inv_diag[i];
         };
@@ -350,12 +351,12 @@ fn hybrid_gauss_seidel(a: &CsMat<f64>, inv_diag: &[f64], b: &[f64], x: &mut [f64
         let mut row = |k: usize| {
             let i = start + k;
             let mut s = b[i];
-            for p in ip[i]..ip[i + 1] {
-                let j = idx[p];
+            let (lo, hi) = (ip[i], ip[i + 1]);
+            for (v, &j) in val[lo..hi].iter().zip(&idx[lo..hi]) {
                 // j in this block (one unsigned comparison): its value of this sweep
                 let local = j.wrapping_sub(start);
                 let xj = if local < len { xs[local] } else { old[j] };
-                s -= val[p] * xj;
+                s -= v * xj;
             }
             xs[k] += s * inv_diag[i];
         };

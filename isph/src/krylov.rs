@@ -121,19 +121,19 @@ impl Ilu0 {
 
     fn solve(&self, r: &[f64], z: &mut [f64]) {
         let n = r.len();
+        let (ip, idx, val, diag) = (&self.ip, &self.idx, &self.val, &self.diag);
+        // loops over each row's slices (no bounds check on the factor), sums in storage order
         for i in 0..n {
-            let mut s = r[i];
-            for p in self.ip[i]..self.diag[i] {
-                s -= self.val[p] * z[self.idx[p]];
-            }
-            z[i] = s;
+            let (lo, d) = (ip[i], diag[i]);
+            z[i] = val[lo..d].iter().zip(&idx[lo..d]).fold(r[i], |s, (v, &c)| s - v * z[c]);
         }
         for i in (0..n).rev() {
-            let mut s = z[i];
-            for p in self.diag[i] + 1..self.ip[i + 1] {
-                s -= self.val[p] * z[self.idx[p]];
-            }
-            z[i] = s / self.val[self.diag[i]];
+            let (d, hi) = (diag[i], ip[i + 1]);
+            let s = val[d + 1..hi]
+                .iter()
+                .zip(&idx[d + 1..hi])
+                .fold(z[i], |s, (v, &c)| s - v * z[c]);
+            z[i] = s / val[d];
         }
     }
 }

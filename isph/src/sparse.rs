@@ -80,11 +80,12 @@ pub fn spmv(a: &CsMat<f64>, x: &[f64], y: &mut [f64]) {
     let idx = a.indices();
     let val = a.data();
     fill(y, |r, _| {
-        let mut s = 0.0;
-        for p in ip[r]..ip[r + 1] {
-            s += val[p] * x[idx[p]];
-        }
-        s
+        let (lo, hi) = (ip[r], ip[r + 1]);
+        // over the row's slices: no bounds check on the matrix arrays; the sum in storage order
+        val[lo..hi]
+            .iter()
+            .zip(&idx[lo..hi])
+            .fold(0.0, |s, (v, &c)| s + v * x[c])
     });
 }
 

@@ -204,46 +204,77 @@ impl ViscousModel {
     ) -> Vec<f64> {
         let nf = p.n_fluid;
         let mut out = vec![0.0; nb.start[nf]];
-        let newtonian = self.all_newtonian();
+        if self.all_newtonian() {
+            nb.split_rows(&mut out, nf)
+                .into_par_iter()
+                .enumerate()
+                .for_each(|(i, row)| {
+                    for (k, q) in nb.range(i).enumerate() {
+                        row[k] = 0.5 * (mu[i] + mu[nb.j[q] as usize]);
+                    }
+                });
+            return out;
+        }
+        let pair = |i: usize, q: usize| -> f64 {
+            let j = nb.j[q] as usize;
+            let gj = (j < nf).then(|| &grads[j]);
+            let vj = crate::boundary::morris1997::neighbour_velocity(v, i, j, q, ratios);
+            let g = pair_gradient(&grads[i], gj, v[i], vj, nb.rij[q], self.pair_rate);
+            let eddy = mu_t.map_or(0.0, |t| 0.5 * (t[i] + if j < nf { t[j] } else { t[i] }));
+            let rate = shear_rate(&g);
+            let (a, b) = (
+                p.phase[i] as usize,
+                if j < nf {
+                    p.phase[j] as usize
+                } else {
+                    p.phase[i] as usize
+                },
+            );
+            let mu = if a == b {
+                self.laws[a].apparent_viscosity(rate)
+            } else {
+                // across an interface: the harmonic mean of the two laws at the pair's rate, so
+                // the weaker fluid sets the shear stress there
+                let (ma, mb) = (
+                    self.laws[a].apparent_viscosity(rate),
+                    self.laws[b].apparent_viscosity(rate),
+                );
+                if ma + mb > 0.0 {
+                    2.0 * ma * mb / (ma + mb)
+                } else {
+                    0.0
+                }
+            };
+            mu + eddy
+        };
+        // A fluid pair's viscosity is the same to the bit from either end (pair_gradient gives
+        // G_ji = G_ij: every term changes sign twice or not at all, and sums commute), so each
+        // is evaluated once, in the row of its lower index, and the other row copies it: half
+        // the law evaluations (pow and expm1 for Herschel-Bulkley).
         nb.split_rows(&mut out, nf)
             .into_par_iter()
             .enumerate()
             .for_each(|(i, row)| {
                 for (k, q) in nb.range(i).enumerate() {
                     let j = nb.j[q] as usize;
-                    row[k] = if newtonian {
-                        0.5 * (mu[i] + mu[j])
-                    } else {
-                        let gj = (j < nf).then(|| &grads[j]);
-                        let vj = crate::boundary::morris1997::neighbour_velocity(v, i, j, q, ratios);
-                        let g = pair_gradient(&grads[i], gj, v[i], vj, nb.rij[q], self.pair_rate);
-                        let eddy = mu_t.map_or(0.0, |t| 0.5 * (t[i] + if j < nf { t[j] } else { t[i] }));
-                        let rate = shear_rate(&g);
-                        let (a, b) = (
-                            p.phase[i] as usize,
-                            if j < nf {
-                                p.phase[j] as usize
-                            } else {
-                                p.phase[i] as usize
-                            },
-                        );
-                        let mu = if a == b {
-                            self.laws[a].apparent_viscosity(rate)
-                        } else {
-                            // across an interface: the harmonic mean of the two laws at the pair's
-                            // rate, so the weaker fluid sets the shear stress there
-                            let (ma, mb) = (
-                                self.laws[a].apparent_viscosity(rate),
-                                self.laws[b].apparent_viscosity(rate),
-                            );
-                            if ma + mb > 0.0 {
-                                2.0 * ma * mb / (ma + mb)
-                            } else {
-                                0.0
-                            }
+                    if j >= nf || j > i {
+                        row[k] = pair(i, q);
+                    }
+                }
+            });
+        let once = out.clone();
+        nb.split_rows(&mut out, nf)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, row)| {
+                for (k, q) in nb.range(i).enumerate() {
+                    let j = nb.j[q] as usize;
+                    if j < i {
+                        row[k] = match nb.range(j).find(|&qj| nb.j[qj] as usize == i) {
+                            Some(qj) => once[qj],
+                            None => pair(i, q),
                         };
-                        mu + eddy
-                    };
+                    }
                 }
             });
         out
