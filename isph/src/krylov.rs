@@ -5,7 +5,7 @@
 //! Reductions are summed over fixed chunks in a fixed order, so that results are bit-identical
 //! for any number of threads.
 
-use crate::sparse::{fill, spmv, PARALLEL_MIN};
+use crate::sparse::{fill, spmv, spmv_pair, PARALLEL_MIN};
 use rayon::prelude::*;
 use sprs::CsMat;
 
@@ -70,6 +70,20 @@ impl Preconditioner {
     }
 }
 
+impl Preconditioner {
+    /// `apply` to two vectors; ILU(0) reads its factor once for both.
+    fn apply_pair(&self, a: &CsMat<f64>, r: [&[f64]; 2], z: [&mut [f64]; 2]) {
+        match self {
+            Preconditioner::Ilu0(f) => f.solve_pair(r, z),
+            _ => {
+                let [z0, z1] = z;
+                self.apply(a, r[0], z0);
+                self.apply(a, r[1], z1);
+            }
+        }
+    }
+}
+
 /// Incomplete LU factorisation with the sparsity of A (rows with sorted column indices).
 pub struct Ilu0 {
     ip: Vec<usize>,
@@ -117,6 +131,29 @@ impl Ilu0 {
             }
         }
         Some(Self { ip, idx, val, diag })
+    }
+
+    /// `solve` for two right-hand sides in one pass over the factor, each to the bit as alone.
+    fn solve_pair(&self, r: [&[f64]; 2], z: [&mut [f64]; 2]) {
+        let n = r[0].len();
+        let (ip, idx, val, diag) = (&self.ip, &self.idx, &self.val, &self.diag);
+        let [z0, z1] = z;
+        for i in 0..n {
+            let (lo, d) = (ip[i], diag[i]);
+            let (a, b) = val[lo..d]
+                .iter()
+                .zip(&idx[lo..d])
+                .fold((r[0][i], r[1][i]), |(s0, s1), (v, &c)| (s0 - v * z0[c], s1 - v * z1[c]));
+            (z0[i], z1[i]) = (a, b);
+        }
+        for i in (0..n).rev() {
+            let (d, hi) = (diag[i], ip[i + 1]);
+            let (a, b) = val[d + 1..hi]
+                .iter()
+                .zip(&idx[d + 1..hi])
+                .fold((z0[i], z1[i]), |(s0, s1), (v, &c)| (s0 - v * z0[c], s1 - v * z1[c]));
+            (z0[i], z1[i]) = (a / val[d], b / val[d]);
+        }
     }
 
     fn solve(&self, r: &[f64], z: &mut [f64]) {
@@ -213,6 +250,130 @@ pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64
         relative_residual: rel,
         converged: false,
     }
+}
+
+/// The state of one system in `cg_pair`.
+struct CgState {
+    r: Vec<f64>,
+    z: Vec<f64>,
+    p: Vec<f64>,
+    ap: Vec<f64>,
+    rz: f64,
+    bn: f64,
+    rel: f64,
+    done: Option<SolveReport>,
+}
+
+/// `cg` on two systems with one matrix and preconditioner (the two velocity components of the
+/// implicit viscous step): each system takes exactly the operations `cg` would, so the results
+/// are those of two `cg` calls to the bit, but while both iterate, the matrix products and the
+/// ILU(0) sweeps read A and the factor once for the pair.
+pub fn cg_pair(
+    a: &CsMat<f64>,
+    b: [&[f64]; 2],
+    x: [&mut [f64]; 2],
+    m: &Preconditioner,
+    tol: f64,
+    max_iter: usize,
+) -> [SolveReport; 2] {
+    let n = b[0].len();
+    let [x0, x1] = x;
+    let mut xs = [x0, x1];
+    let mut st: Vec<CgState> = (0..2)
+        .map(|c| match start(a, b[c], xs[c], tol) {
+            Ok((r, bn, rel)) => {
+                let mut z = vec![0.0; n];
+                m.apply(a, &r, &mut z);
+                let rz = dot(&r, &z);
+                CgState {
+                    p: z.clone(),
+                    r,
+                    z,
+                    ap: vec![0.0; n],
+                    rz,
+                    bn,
+                    rel,
+                    done: None,
+                }
+            }
+            Err(done) => CgState {
+                r: Vec::new(),
+                z: Vec::new(),
+                p: Vec::new(),
+                ap: Vec::new(),
+                rz: 0.0,
+                bn: 0.0,
+                rel: 0.0,
+                done: Some(done),
+            },
+        })
+        .collect();
+    for it in 1..=max_iter {
+        let active: Vec<usize> = (0..2).filter(|&c| st[c].done.is_none()).collect();
+        match active[..] {
+            [] => break,
+            [c] => {
+                let s = &mut st[c];
+                spmv(a, &s.p, &mut s.ap);
+            }
+            _ => {
+                let (s0, s1) = st.split_at_mut(1);
+                spmv_pair(a, [&s0[0].p, &s1[0].p], [&mut s0[0].ap, &mut s1[0].ap]);
+            }
+        }
+        for &c in &active {
+            let s = &mut st[c];
+            let pap = dot(&s.p, &s.ap);
+            if pap <= 0.0 || !pap.is_finite() {
+                s.done = Some(SolveReport {
+                    iterations: it,
+                    relative_residual: s.rel,
+                    converged: false,
+                });
+                continue;
+            }
+            let alpha = s.rz / pap;
+            let (p, ap) = (&s.p, &s.ap);
+            fill(xs[c], |k, v| v + alpha * p[k]);
+            fill(&mut s.r, |k, v| v - alpha * ap[k]);
+            s.rel = norm(&s.r) / s.bn;
+            if s.rel <= tol {
+                s.done = Some(SolveReport {
+                    iterations: it,
+                    relative_residual: s.rel,
+                    converged: true,
+                });
+            }
+        }
+        let going: Vec<usize> = (0..2).filter(|&c| st[c].done.is_none()).collect();
+        match going[..] {
+            [] => break,
+            [c] => {
+                let s = &mut st[c];
+                m.apply(a, &s.r, &mut s.z);
+            }
+            _ => {
+                let (s0, s1) = st.split_at_mut(1);
+                m.apply_pair(a, [&s0[0].r, &s1[0].r], [&mut s0[0].z, &mut s1[0].z]);
+            }
+        }
+        for &c in &going {
+            let s = &mut st[c];
+            let rz_new = dot(&s.r, &s.z);
+            let beta = rz_new / s.rz;
+            s.rz = rz_new;
+            let z = &s.z;
+            fill(&mut s.p, |k, v| z[k] + beta * v);
+        }
+    }
+    let report = |s: &CgState| {
+        s.done.unwrap_or(SolveReport {
+            iterations: max_iter,
+            relative_residual: s.rel,
+            converged: false,
+        })
+    };
+    [report(&st[0]), report(&st[1])]
 }
 
 /// Right-preconditioned BiCGSTAB for a general square A, warm-started from `x`.
@@ -317,6 +478,30 @@ mod tests {
             }
         }
         t.to_csr()
+    }
+
+    #[test]
+    fn cg_pair_is_two_cg_solves_to_the_bit() {
+        // the pair must not change a result, only the passes over A: with ILU(0) (exact on this
+        // tridiagonal matrix) the two right-hand sides converge after 1 and 2 iterations, with
+        // Jacobi both run to the cap of 60, and a zero right-hand side stops at the start
+        let n = 20_000; // above PARALLEL_MIN, so the threaded paths run too
+        let a = laplacian(n, 0.0);
+        let b0: Vec<f64> = (0..n).map(|i| (i as f64 * 0.01).sin()).collect();
+        let b1: Vec<f64> = (0..n).map(|i| 1.0 + (i % 7) as f64).collect();
+        for m in [Preconditioner::jacobi(&a), Preconditioner::Ilu0(Ilu0::new(&a).unwrap())] {
+            for (rhs0, rhs1) in [(&b0, &b1), (&b0, &vec![0.0; n])] {
+                let (mut x0, mut x1) = (vec![0.1; n], vec![-0.2; n]);
+                let (mut y0, mut y1) = (x0.clone(), x1.clone());
+                let pair = cg_pair(&a, [rhs0, rhs1], [&mut x0, &mut x1], &m, 1e-9, 60);
+                let r0 = cg(&a, rhs0, &mut y0, &m, 1e-9, 60);
+                let r1 = cg(&a, rhs1, &mut y1, &m, 1e-9, 60);
+                assert_eq!((x0, x1), (y0, y1));
+                assert_eq!(pair[0].iterations, r0.iterations);
+                assert_eq!(pair[1].iterations, r1.iterations);
+                assert_eq!(pair[0].relative_residual.to_bits(), r0.relative_residual.to_bits());
+            }
+        }
     }
 
     #[test]

@@ -89,6 +89,33 @@ pub fn spmv(a: &CsMat<f64>, x: &[f64], y: &mut [f64]) {
     });
 }
 
+/// y0 = A x0 and y1 = A x1 in one pass over A: each the same sums as `spmv`, to the bit.
+pub fn spmv_pair(a: &CsMat<f64>, x: [&[f64]; 2], y: [&mut [f64]; 2]) {
+    let indptr = a.indptr();
+    let ip = indptr.raw_storage();
+    let (idx, val) = (a.indices(), a.data());
+    let [x0, x1] = x;
+    let row = |r: usize| {
+        let (lo, hi) = (ip[r], ip[r + 1]);
+        val[lo..hi]
+            .iter()
+            .zip(&idx[lo..hi])
+            .fold((0.0, 0.0), |(s0, s1), (v, &c)| (s0 + v * x0[c], s1 + v * x1[c]))
+    };
+    let [y0, y1] = y;
+    if y0.len() < PARALLEL_MIN {
+        y0.iter_mut()
+            .zip(y1.iter_mut())
+            .enumerate()
+            .for_each(|(r, (a, b))| (*a, *b) = row(r));
+    } else {
+        y0.par_iter_mut()
+            .zip(y1.par_iter_mut())
+            .enumerate()
+            .for_each(|(r, (a, b))| (*a, *b) = row(r));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -119,8 +119,14 @@ pub fn solve(sys: &ViscousSystem, start: &[Vec2], tol: f64, max_iter: usize) -> 
     };
     let mut x: Vec<f64> = start.iter().map(|v| v.x).collect();
     let mut y: Vec<f64> = start.iter().map(|v| v.y).collect();
-    let rx = krylov::cg(&sys.matrix, &sys.rhs_x, &mut x, &pre, tol, max_iter);
-    let ry = krylov::cg(&sys.matrix, &sys.rhs_y, &mut y, &pre, tol, max_iter);
+    let [rx, ry] = krylov::cg_pair(
+        &sys.matrix,
+        [&sys.rhs_x, &sys.rhs_y],
+        [&mut x, &mut y],
+        &pre,
+        tol,
+        max_iter,
+    );
     let v = x.iter().zip(&y).map(|(a, b)| Vec2::new(*a, *b)).collect();
     (
         v,
