@@ -247,8 +247,8 @@ pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<Per
     let grid = Grid::new(pos, support, periodic);
     let n = pos.len();
     let search = Search {
-        xs: grid.sorted.iter().map(|&k| pos[k as usize].x).collect(),
-        ys: grid.sorted.iter().map(|&k| pos[k as usize].y).collect(),
+        xs: grid.sorted.par_iter().map(|&k| pos[k as usize].x).collect(),
+        ys: grid.sorted.par_iter().map(|&k| pos[k as usize].y).collect(),
         grid,
         pos,
         n_fluid,
@@ -259,24 +259,46 @@ pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<Per
         .into_par_iter()
         .map(|c| search.chunk(c * CHUNK..((c + 1) * CHUNK).min(n), kernel))
         .collect();
-    let total: usize = chunks.iter().map(|c| c.j.len()).sum();
-    let mut out = Neighbours {
-        start: Vec::with_capacity(n + 1),
-        j: Vec::with_capacity(total),
-        rij: Vec::with_capacity(total),
-        w: Vec::with_capacity(total),
-        f: Vec::with_capacity(total),
-    };
-    out.start.push(0);
+    let mut start = Vec::with_capacity(n + 1);
+    start.push(0);
     for c in &chunks {
         for &len in &c.len {
-            out.start.push(out.start.last().unwrap() + len as usize);
+            start.push(start.last().unwrap() + len as usize);
         }
-        out.j.extend_from_slice(&c.j);
-        out.rij.extend_from_slice(&c.rij);
-        out.w.extend_from_slice(&c.w);
-        out.f.extend_from_slice(&c.f);
     }
+    Neighbours {
+        j: join(&chunks, |c| &c.j),
+        rij: join(&chunks, |c| &c.rij),
+        w: join(&chunks, |c| &c.w),
+        f: join(&chunks, |c| &c.f),
+        start,
+    }
+}
+
+/// The chunks' arrays `part`, concatenated in order and copied in parallel. (At a million
+/// particles on 2 threads a sequential concatenation took 520 ms of a 780 ms build; copied in
+/// parallel the build took 520 ms. Counting each row first and writing the rows in place
+/// instead, which needs no chunk buffers, took 505 ms there but 2.2 ms against 1.6 ms at 5,700
+/// particles on 1 thread, and did not lower the benchmark's peak memory per particle.)
+fn join<T: Copy + Send + Sync>(chunks: &[ChunkLists], part: impl Fn(&ChunkLists) -> &Vec<T> + Sync) -> Vec<T> {
+    let total: usize = chunks.iter().map(|c| part(c).len()).sum();
+    let mut out: Vec<T> = Vec::with_capacity(total);
+    let mut pieces = Vec::with_capacity(chunks.len());
+    let mut rest = &mut out.spare_capacity_mut()[..total];
+    for c in chunks {
+        let (piece, tail) = rest.split_at_mut(part(c).len());
+        pieces.push((piece, part(c)));
+        rest = tail;
+    }
+    pieces.into_par_iter().for_each(|(piece, src)| {
+        for (d, s) in piece.iter_mut().zip(src) {
+            d.write(*s);
+        }
+    });
+    // SAFETY: the pieces tile out[..total] (split off one after another, their lengths summing
+    // to total) and each was written element by element above, so all total elements are
+    // initialised
+    unsafe { out.set_len(total) };
     out
 }
 
