@@ -403,9 +403,13 @@ impl Simulation {
     /// is left as it was before the step (the last good state).
     pub fn step(&mut self, next_event: f64) -> Result<StepReport, SimError> {
         let saved = Overwritten::save(self);
+        // the last step's lists serve only the outputs between steps: freed for the step, whose
+        // own lists and solver arrays set the peak memory
+        self.nb_star = Neighbours::default();
         let result = self.try_step(next_event);
         if result.is_err() {
             saved.restore(self);
+            self.nb_star = self.neighbours_now();
         }
         result
     }
