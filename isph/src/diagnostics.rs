@@ -34,7 +34,7 @@ pub fn density_error(p: &Particles) -> (f64, f64, f64) {
 pub fn front_position(p: &Particles, nb: &Neighbours, dx: f64) -> f64 {
     let mut x = f64::NEG_INFINITY;
     for i in 0..p.n_fluid {
-        // pairs of a Verlet list beyond the support (W = 0) are not neighbours
+        // a pair at the support's edge (W = 0) is not a neighbour
         let fluid_nbrs = nb
             .range(i)
             .filter(|&q| (nb.j[q] as usize) < p.n_fluid && nb.w[q] > 0.0)

@@ -11,7 +11,7 @@
 //! - particles: `particles` (structure of arrays), `placement` (the initial particles: lattice or conforming), `region`
 //!   (rectangles and polygons of initial fluid), `material` (the fluids of a scene);
 //! - SPH operators: `kernel` (Eq. 10 and the full-lattice kernel sum), `neighbours` (cell lists,
-//!   Verlet refresh), `geometry` (vectors, polylines);
+//!   exact lists at any position), `geometry` (vectors, polylines);
 //! - boundaries: `boundary` (`walls` geometry, `adami2012` wall pressure and velocity,
 //!   `morris1997` pair mirror, the wall state);
 //! - the step: `simulation` (`build` assembles the stages a scene declares, `stages` runs them),

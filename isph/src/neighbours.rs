@@ -1,7 +1,7 @@
 //! Cell-linked-list neighbour search, O(N), threaded with rayon.
 //!
-//! Particles are binned into square cells at least one kernel support wide (counting sort, stable
-//! in particle index); each particle then scans the 3x3 block of cells around its own. Neighbour
+//! Particles are binned into cells at least half a kernel support wide (counting sort, stable in
+//! particle index); each particle then scans the 5 x 5 block of cells around its own. Neighbour
 //! lists are stored in compressed rows with the pair data every operator needs (r_ij, W_ij and
 //! (dW/dr)/r); each list runs cell by cell in a fixed order. Work is split into fixed chunks of
 //! particles and the chunks are concatenated in order, so the lists are identical for any
@@ -235,7 +235,7 @@ impl Grid {
 /// Builds the neighbour lists of all particles at positions `pos`, of which the first `n_fluid`
 /// are fluid: every pair closer than the kernel's support.
 ///
-/// One pass over fixed chunks of particles: each chunk scans its particles' 3 x 3 cell blocks
+/// One pass over fixed chunks of particles: each chunk scans its particles' cell blocks
 /// into buffers of its own (positions in cell order as separate x and y arrays, so a row of
 /// the block is one contiguous run of each), evaluates the kernel over its accepted pairs in a
 /// second, branch-light loop, and the chunks are joined in order, so the lists are identical
@@ -383,7 +383,7 @@ impl Search<'_> {
     /// Appends every neighbour of i in `runs` to `out` (j and r_ij, `image` taking the
     /// minimum image): fluid particles list all particles but themselves, walls only fluid.
     /// Branch-free: every candidate is written to the scratch row and the row's end advances
-    /// only past the accepted ones (about a third of a 3 x 3 block is within the support, so a
+    /// only past the accepted ones (about half of a 5 x 5 block is within the support, so a
     /// branch on it would be mispredicted often).
     #[inline(never)]
     fn scan(

@@ -110,7 +110,7 @@ pub fn assemble(
                 entries.clear();
                 for q in nb.range(i) {
                     if nb.f[q] == 0.0 {
-                        continue; // a Verlet-list pair outside the support
+                        continue; // a pair at the support's edge (dW/dr = 0) adds no entry
                     }
                     let j = nb.j[q] as usize;
                     let r2 = nb.rij[q].norm_squared();
