@@ -266,40 +266,12 @@ pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<Per
             start.push(start.last().unwrap() + len as usize);
         }
     }
-    Neighbours {
-        j: join(&chunks, |c| &c.j),
-        rij: join(&chunks, |c| &c.rij),
-        w: join(&chunks, |c| &c.w),
-        f: join(&chunks, |c| &c.f),
-        start,
-    }
-}
-
-/// The chunks' arrays `part`, concatenated in order and copied in parallel. (At a million
-/// particles on 2 threads a sequential concatenation took 520 ms of a 780 ms build; copied in
-/// parallel the build took 520 ms. Counting each row first and writing the rows in place
-/// instead, which needs no chunk buffers, took 505 ms there but 2.2 ms against 1.6 ms at 5,700
-/// particles on 1 thread, and did not lower the benchmark's peak memory per particle.)
-fn join<T: Copy + Send + Sync>(chunks: &[ChunkLists], part: impl Fn(&ChunkLists) -> &Vec<T> + Sync) -> Vec<T> {
-    let total: usize = chunks.iter().map(|c| part(c).len()).sum();
-    let mut out: Vec<T> = Vec::with_capacity(total);
-    let mut pieces = Vec::with_capacity(chunks.len());
-    let mut rest = &mut out.spare_capacity_mut()[..total];
-    for c in chunks {
-        let (piece, tail) = rest.split_at_mut(part(c).len());
-        pieces.push((piece, part(c)));
-        rest = tail;
-    }
-    pieces.into_par_iter().for_each(|(piece, src)| {
-        for (d, s) in piece.iter_mut().zip(src) {
-            d.write(*s);
-        }
-    });
-    // SAFETY: the pieces tile out[..total] (split off one after another, their lengths summing
-    // to total) and each was written element by element above, so all total elements are
-    // initialised
-    unsafe { out.set_len(total) };
-    out
+    // joined in parallel (crate::sparse::concat)
+    let j = crate::sparse::concat(&chunks.iter().map(|c| c.j.as_slice()).collect::<Vec<_>>());
+    let rij = crate::sparse::concat(&chunks.iter().map(|c| c.rij.as_slice()).collect::<Vec<_>>());
+    let w = crate::sparse::concat(&chunks.iter().map(|c| c.w.as_slice()).collect::<Vec<_>>());
+    let f = crate::sparse::concat(&chunks.iter().map(|c| c.f.as_slice()).collect::<Vec<_>>());
+    Neighbours { start, j, rij, w, f }
 }
 
 /// One row's candidates, reused from row to row.

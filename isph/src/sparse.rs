@@ -49,19 +49,41 @@ impl RowChunk {
 /// Joins chunks, in order, into an n_rows x n_cols CSR matrix.
 pub fn join(n_cols: usize, chunks: Vec<RowChunk>) -> CsMat<f64> {
     let n_rows: usize = chunks.iter().map(|c| c.counts.len()).sum();
-    let nnz: usize = chunks.iter().map(|c| c.cols.len()).sum();
     let mut indptr = Vec::with_capacity(n_rows + 1);
-    let mut indices = Vec::with_capacity(nnz);
-    let mut data = Vec::with_capacity(nnz);
     indptr.push(0);
-    for c in chunks {
-        for k in c.counts {
+    for c in &chunks {
+        for k in &c.counts {
             indptr.push(indptr.last().unwrap() + k);
         }
-        indices.extend(c.cols);
-        data.extend(c.vals);
     }
+    let indices = concat(&chunks.iter().map(|c| c.cols.as_slice()).collect::<Vec<_>>());
+    let data = concat(&chunks.iter().map(|c| c.vals.as_slice()).collect::<Vec<_>>());
     CsMat::new((n_rows, n_cols), indptr, indices, data)
+}
+
+/// The slices `parts` concatenated in order, copied in parallel: the join of arrays that chunks
+/// of rows filled on their own (CSR rows here, neighbour lists in `neighbours`). At a million
+/// particles a sequential join of the neighbour lists took 520 ms of a 780 ms build.
+pub fn concat<T: Copy + Send + Sync>(parts: &[&[T]]) -> Vec<T> {
+    let total: usize = parts.iter().map(|p| p.len()).sum();
+    let mut out: Vec<T> = Vec::with_capacity(total);
+    let mut pieces = Vec::with_capacity(parts.len());
+    let mut rest = &mut out.spare_capacity_mut()[..total];
+    for src in parts {
+        let (piece, tail) = rest.split_at_mut(src.len());
+        pieces.push((piece, *src));
+        rest = tail;
+    }
+    pieces.into_par_iter().for_each(|(piece, src)| {
+        for (d, s) in piece.iter_mut().zip(src) {
+            d.write(*s);
+        }
+    });
+    // SAFETY: the pieces tile out[..total] (split off one after another, their lengths summing
+    // to total) and each was written element by element above, so all total elements are
+    // initialised
+    unsafe { out.set_len(total) };
+    out
 }
 
 /// out[k] = f(k) for every k, in parallel only for long vectors.
