@@ -50,6 +50,19 @@ impl Neighbours {
 
     /// Splits `per_pair`, one value per pair of rows `0..rows` (length `start[rows]`), into
     /// those rows: rows are contiguous, so each can be filled by its own thread.
+    /// Calls `f(i, q, &mut per_pair[q])` for every pair q of rows `0..rows` (`per_pair` of
+    /// length `start[rows]`), rows in parallel.
+    pub fn for_each_pair<T: Send>(&self, per_pair: &mut [T], rows: usize, f: impl Fn(usize, usize, &mut T) + Sync) {
+        self.split_rows(per_pair, rows)
+            .into_par_iter()
+            .enumerate()
+            .for_each(|(i, row)| {
+                for (slot, q) in row.iter_mut().zip(self.range(i)) {
+                    f(i, q, slot);
+                }
+            });
+    }
+
     pub fn split_rows<'a, T>(&self, per_pair: &'a mut [T], rows: usize) -> Vec<&'a mut [T]> {
         let mut out = Vec::with_capacity(rows);
         let mut rest = per_pair;

@@ -6,7 +6,6 @@ use super::WallState;
 use crate::geometry::Vec2;
 use crate::neighbours::Neighbours;
 use crate::particles::Particles;
-use rayon::prelude::*;
 
 /// The pair mirror of Morris, Fox & Zhu (1997): a no-slip wall particle w shows fluid particle
 /// i the velocity v_w = -(d_w / d_i) v_i, with d_w the depth of w behind its wall and d_i the
@@ -16,21 +15,16 @@ use rayon::prelude::*;
 pub fn pair_mirror_ratios(p: &Particles, nb: &Neighbours, walls: &WallState, min_dist_m: f64) -> Vec<f64> {
     let nf = p.n_fluid;
     let mut out = vec![f64::NAN; nb.start[nf]];
-    nb.split_rows(&mut out, nf)
-        .into_par_iter()
-        .enumerate()
-        .for_each(|(i, row)| {
-            for (k, q) in nb.range(i).enumerate() {
-                let j = nb.j[q] as usize;
-                if j < nf || walls.free_slip[j - nf] {
-                    continue;
-                }
-                let w = j - nf;
-                // r_ij . n is the height of i above w; minus w's depth, i's distance from the line
-                let d_i = (nb.rij[q].dot(&walls.normal[w]) - walls.depth_m[w]).max(min_dist_m);
-                row[k] = walls.depth_m[w].max(0.0) / d_i;
-            }
-        });
+    nb.for_each_pair(&mut out, nf, |_, q, ratio| {
+        let j = nb.j[q] as usize;
+        if j < nf || walls.free_slip[j - nf] {
+            return;
+        }
+        let w = j - nf;
+        // r_ij . n is the height of i above w; minus w's depth, i's distance from the line
+        let d_i = (nb.rij[q].dot(&walls.normal[w]) - walls.depth_m[w]).max(min_dist_m);
+        *ratio = walls.depth_m[w].max(0.0) / d_i;
+    });
     out
 }
 

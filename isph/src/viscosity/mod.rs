@@ -205,14 +205,7 @@ impl ViscousModel {
         let nf = p.n_fluid;
         let mut out = vec![0.0; nb.start[nf]];
         if self.all_newtonian() {
-            nb.split_rows(&mut out, nf)
-                .into_par_iter()
-                .enumerate()
-                .for_each(|(i, row)| {
-                    for (k, q) in nb.range(i).enumerate() {
-                        row[k] = 0.5 * (mu[i] + mu[nb.j[q] as usize]);
-                    }
-                });
+            nb.for_each_pair(&mut out, nf, |i, q, m| *m = 0.5 * (mu[i] + mu[nb.j[q] as usize]));
             return out;
         }
         let pair = |i: usize, q: usize| -> f64 {
@@ -251,32 +244,22 @@ impl ViscousModel {
         // G_ji = G_ij: every term changes sign twice or not at all, and sums commute), so each
         // is evaluated once, in the row of its lower index, and the other row copies it: half
         // the law evaluations (pow and expm1 for Herschel-Bulkley).
-        nb.split_rows(&mut out, nf)
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(i, row)| {
-                for (k, q) in nb.range(i).enumerate() {
-                    let j = nb.j[q] as usize;
-                    if j >= nf || j > i {
-                        row[k] = pair(i, q);
-                    }
-                }
-            });
+        nb.for_each_pair(&mut out, nf, |i, q, m| {
+            let j = nb.j[q] as usize;
+            if j >= nf || j > i {
+                *m = pair(i, q);
+            }
+        });
         let once = out.clone();
-        nb.split_rows(&mut out, nf)
-            .into_par_iter()
-            .enumerate()
-            .for_each(|(i, row)| {
-                for (k, q) in nb.range(i).enumerate() {
-                    let j = nb.j[q] as usize;
-                    if j < i {
-                        row[k] = match nb.range(j).find(|&qj| nb.j[qj] as usize == i) {
-                            Some(qj) => once[qj],
-                            None => pair(i, q),
-                        };
-                    }
-                }
-            });
+        nb.for_each_pair(&mut out, nf, |i, q, m| {
+            let j = nb.j[q] as usize;
+            if j < i {
+                *m = match nb.range(j).find(|&qj| nb.j[qj] as usize == i) {
+                    Some(qj) => once[qj],
+                    None => pair(i, q),
+                };
+            }
+        });
         out
     }
 
