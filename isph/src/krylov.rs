@@ -68,9 +68,7 @@ impl Preconditioner {
             Preconditioner::Amg(h) => h.apply(a, r, z),
         }
     }
-}
 
-impl Preconditioner {
     /// `apply` to two vectors; ILU(0) reads its factor once for both.
     fn apply_pair(&self, a: &CsMat<f64>, r: [&[f64]; 2], z: [&mut [f64]; 2]) {
         match self {
