@@ -400,7 +400,7 @@ impl Simulation {
     }
 
     /// Advances the state by one step ending no later than `next_event`. On an error the state
-    /// is left as it was before the step (the last good state).
+    /// is left as it was before the step (the last good state), its neighbour lists rebuilt there.
     pub fn step(&mut self, next_event: f64) -> Result<StepReport, SimError> {
         let saved = Overwritten::save(self);
         // the last step's lists serve only the outputs between steps: freed for the step, whose
