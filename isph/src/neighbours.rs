@@ -292,6 +292,8 @@ pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<Per
 struct Scratch {
     j: Vec<u32>,
     d: Vec<Vec2>,
+    /// The candidates of a periodic row narrower than the block, in particle order.
+    by_index: Vec<usize>,
 }
 
 /// The lists of one chunk of rows.
@@ -329,7 +331,7 @@ impl Search<'_> {
         let mut scratch = Scratch::default();
         for i in range {
             let before = out.j.len();
-            self.runs_of(i, &mut runs);
+            self.runs_of(i, &mut runs, &mut scratch.by_index);
             match self.periodic {
                 None => self.scan(i, &runs, &mut scratch, &mut out, |d| d),
                 Some(p) => self.scan(i, &runs, &mut scratch, &mut out, |mut d: Vec2| {
@@ -352,13 +354,14 @@ impl Search<'_> {
     }
 
     /// The runs of cell-ordered positions particle i scans (see `Grid::block_runs`).
-    fn runs_of(&self, i: usize, runs: &mut Vec<std::ops::Range<usize>>) {
+    fn runs_of(&self, i: usize, runs: &mut Vec<std::ops::Range<usize>>, by_index: &mut Vec<usize>) {
         let grid = &self.grid;
         let (ix, iy) = grid.coords(self.pos[i]);
         grid.block_runs(ix, iy, runs);
         if grid.periodic && grid.nx < BLOCK {
             // a periodic grid of fewer columns than the block: whole rows, in particle order
-            let mut by_index: Vec<usize> = runs.iter().flat_map(|r| r.clone()).collect();
+            by_index.clear();
+            by_index.extend(runs.iter().flat_map(|r| r.clone()));
             by_index.sort_unstable_by_key(|&k| grid.sorted[k]);
             runs.clear();
             runs.extend(by_index.iter().map(|&k| k..k + 1));
