@@ -53,27 +53,7 @@ impl Kernel {
     /// W(r, h) [1/m^2].
     #[inline]
     pub fn w(&self, r: f64) -> f64 {
-        let q = r / self.h;
-        match self.kind {
-            KernelKind::CubicSpline => {
-                if q < 1.0 {
-                    self.norm * (1.0 - 1.5 * q * q + 0.75 * q * q * q)
-                } else if q < 2.0 {
-                    let t = 2.0 - q;
-                    self.norm * 0.25 * t * t * t
-                } else {
-                    0.0
-                }
-            }
-            KernelKind::WendlandC2 => {
-                if q < 2.0 {
-                    let t = 1.0 - 0.5 * q;
-                    self.norm * t * t * t * t * (2.0 * q + 1.0)
-                } else {
-                    0.0
-                }
-            }
-        }
+        self.w_and_dw_over_r(r).0
     }
 
     /// dW/dr [1/m^3]; never positive.
@@ -106,32 +86,11 @@ impl Kernel {
     /// (dW/dr) / r [1/m^4], so that grad_i W_ij = f * (r_i - r_j) (Eq. 20). Finite at r = 0.
     #[inline]
     pub fn dw_over_r(&self, r: f64) -> f64 {
-        let q = r / self.h;
-        let n = self.norm_f;
-        match self.kind {
-            KernelKind::CubicSpline => {
-                if q < 1.0 {
-                    n * (-3.0 + 2.25 * q)
-                } else if q < 2.0 {
-                    let t = 2.0 - q;
-                    -n * 0.75 * t * t / q
-                } else {
-                    0.0
-                }
-            }
-            KernelKind::WendlandC2 => {
-                if q < 2.0 {
-                    let t = 1.0 - 0.5 * q;
-                    -n * 5.0 * t * t * t
-                } else {
-                    0.0
-                }
-            }
-        }
+        self.w_and_dw_over_r(r).1
     }
 
-    /// (W(r), (dW/dr)/r), the same bits as `w` and `dw_over_r`, in one evaluation: the
-    /// neighbour lists' pair data.
+    /// (W(r), (dW/dr)/r) in one evaluation: the neighbour lists' pair data, and the one place
+    /// both formulas are written (`w` and `dw_over_r` take their half of it).
     #[inline]
     pub fn w_and_dw_over_r(&self, r: f64) -> (f64, f64) {
         let q = r / self.h;
@@ -203,7 +162,6 @@ mod tests {
                 let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
                 assert_relative_eq!(k.dw(r), fd, max_relative = 1e-5);
                 assert_relative_eq!(k.dw_over_r(r), k.dw(r) / r, max_relative = 1e-12);
-                assert_eq!(k.w_and_dw_over_r(r), (k.w(r), k.dw_over_r(r)));
             }
         }
     }
