@@ -206,60 +206,7 @@ fn start(a: &CsMat<f64>, b: &[f64], x: &mut [f64], tol: f64) -> Result<(Vec<f64>
 /// Preconditioned conjugate gradients for symmetric positive-definite A. `x` holds the initial
 /// guess (warm start) and receives the solution.
 pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64, max_iter: usize) -> SolveReport {
-    let n = b.len();
-    let (mut r, bn, mut rel) = match start(a, b, x, tol) {
-        Ok(v) => v,
-        Err(done) => return done,
-    };
-    let mut z = vec![0.0; n];
-    m.apply(a, &r, &mut z);
-    let mut p = z.clone();
-    let mut rz = dot(&r, &z);
-    let mut ap = vec![0.0; n];
-    for it in 1..=max_iter {
-        spmv(a, &p, &mut ap);
-        let pap = dot(&p, &ap);
-        if pap <= 0.0 || !pap.is_finite() {
-            return SolveReport {
-                iterations: it,
-                relative_residual: rel,
-                converged: false,
-            };
-        }
-        let alpha = rz / pap;
-        fill(x, |k, v| v + alpha * p[k]);
-        fill(&mut r, |k, v| v - alpha * ap[k]);
-        rel = norm(&r) / bn;
-        if rel <= tol {
-            return SolveReport {
-                iterations: it,
-                relative_residual: rel,
-                converged: true,
-            };
-        }
-        m.apply(a, &r, &mut z);
-        let rz_new = dot(&r, &z);
-        let beta = rz_new / rz;
-        rz = rz_new;
-        fill(&mut p, |k, v| z[k] + beta * v);
-    }
-    SolveReport {
-        iterations: max_iter,
-        relative_residual: rel,
-        converged: false,
-    }
-}
-
-/// The state of one system in `cg_pair`.
-struct CgState {
-    r: Vec<f64>,
-    z: Vec<f64>,
-    p: Vec<f64>,
-    ap: Vec<f64>,
-    rz: f64,
-    bn: f64,
-    rel: f64,
-    done: Option<SolveReport>,
+    cg_systems(a, vec![(b, x)], m, tol, max_iter)[0]
 }
 
 /// `cg` on two systems with one matrix and preconditioner (the two velocity components of the
@@ -274,20 +221,47 @@ pub fn cg_pair(
     tol: f64,
     max_iter: usize,
 ) -> [SolveReport; 2] {
-    let n = b[0].len();
     let [x0, x1] = x;
-    let mut xs = [x0, x1];
-    let mut st: Vec<CgState> = (0..2)
-        .map(|c| match start(a, b[c], xs[c], tol) {
+    let r = cg_systems(a, vec![(b[0], x0), (b[1], x1)], m, tol, max_iter);
+    [r[0], r[1]]
+}
+
+/// The state of one system in `cg_systems`.
+struct CgState<'a> {
+    x: &'a mut [f64],
+    r: Vec<f64>,
+    z: Vec<f64>,
+    p: Vec<f64>,
+    ap: Vec<f64>,
+    rz: f64,
+    bn: f64,
+    rel: f64,
+    done: Option<SolveReport>,
+}
+
+/// Preconditioned CG on each system (b, x) with one A and M, each system stopping on its own.
+/// While two systems iterate, their products with A and M go through `spmv_pair` and
+/// `apply_pair`, which give the same bits as one product at a time.
+fn cg_systems(
+    a: &CsMat<f64>,
+    systems: Vec<(&[f64], &mut [f64])>,
+    m: &Preconditioner,
+    tol: f64,
+    max_iter: usize,
+) -> Vec<SolveReport> {
+    let mut st: Vec<CgState> = systems
+        .into_iter()
+        .map(|(b, x)| match start(a, b, x, tol) {
             Ok((r, bn, rel)) => {
-                let mut z = vec![0.0; n];
+                let mut z = vec![0.0; b.len()];
                 m.apply(a, &r, &mut z);
                 let rz = dot(&r, &z);
                 CgState {
+                    x,
                     p: z.clone(),
+                    ap: vec![0.0; b.len()],
                     r,
                     z,
-                    ap: vec![0.0; n],
                     rz,
                     bn,
                     rel,
@@ -295,6 +269,7 @@ pub fn cg_pair(
                 }
             }
             Err(done) => CgState {
+                x,
                 r: Vec::new(),
                 z: Vec::new(),
                 p: Vec::new(),
@@ -307,20 +282,13 @@ pub fn cg_pair(
         })
         .collect();
     for it in 1..=max_iter {
-        let active: Vec<usize> = (0..2).filter(|&c| st[c].done.is_none()).collect();
-        match active[..] {
+        let mut active: Vec<&mut CgState> = st.iter_mut().filter(|s| s.done.is_none()).collect();
+        match &mut active[..] {
             [] => break,
-            [c] => {
-                let s = &mut st[c];
-                spmv(a, &s.p, &mut s.ap);
-            }
-            _ => {
-                let (s0, s1) = st.split_at_mut(1);
-                spmv_pair(a, [&s0[0].p, &s1[0].p], [&mut s0[0].ap, &mut s1[0].ap]);
-            }
+            [s0, s1] => spmv_pair(a, [&s0.p, &s1.p], [&mut s0.ap, &mut s1.ap]),
+            more => more.iter_mut().for_each(|s| spmv(a, &s.p, &mut s.ap)),
         }
-        for &c in &active {
-            let s = &mut st[c];
+        for s in active {
             let pap = dot(&s.p, &s.ap);
             if pap <= 0.0 || !pap.is_finite() {
                 s.done = Some(SolveReport {
@@ -332,7 +300,7 @@ pub fn cg_pair(
             }
             let alpha = s.rz / pap;
             let (p, ap) = (&s.p, &s.ap);
-            fill(xs[c], |k, v| v + alpha * p[k]);
+            fill(s.x, |k, v| v + alpha * p[k]);
             fill(&mut s.r, |k, v| v - alpha * ap[k]);
             s.rel = norm(&s.r) / s.bn;
             if s.rel <= tol {
@@ -343,20 +311,13 @@ pub fn cg_pair(
                 });
             }
         }
-        let going: Vec<usize> = (0..2).filter(|&c| st[c].done.is_none()).collect();
-        match going[..] {
+        let mut going: Vec<&mut CgState> = st.iter_mut().filter(|s| s.done.is_none()).collect();
+        match &mut going[..] {
             [] => break,
-            [c] => {
-                let s = &mut st[c];
-                m.apply(a, &s.r, &mut s.z);
-            }
-            _ => {
-                let (s0, s1) = st.split_at_mut(1);
-                m.apply_pair(a, [&s0[0].r, &s1[0].r], [&mut s0[0].z, &mut s1[0].z]);
-            }
+            [s0, s1] => m.apply_pair(a, [&s0.r, &s1.r], [&mut s0.z, &mut s1.z]),
+            more => more.iter_mut().for_each(|s| m.apply(a, &s.r, &mut s.z)),
         }
-        for &c in &going {
-            let s = &mut st[c];
+        for s in going {
             let rz_new = dot(&s.r, &s.z);
             let beta = rz_new / s.rz;
             s.rz = rz_new;
@@ -364,14 +325,15 @@ pub fn cg_pair(
             fill(&mut s.p, |k, v| z[k] + beta * v);
         }
     }
-    let report = |s: &CgState| {
-        s.done.unwrap_or(SolveReport {
-            iterations: max_iter,
-            relative_residual: s.rel,
-            converged: false,
+    st.iter()
+        .map(|s| {
+            s.done.unwrap_or(SolveReport {
+                iterations: max_iter,
+                relative_residual: s.rel,
+                converged: false,
+            })
         })
-    };
-    [report(&st[0]), report(&st[1])]
+        .collect()
 }
 
 /// Right-preconditioned BiCGSTAB for a general square A, warm-started from `x`.
