@@ -224,6 +224,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    isph::process::exit_quietly_on_closed_pipe();
     let cli = Cli::parse();
     match cli.command {
         Command::Gate {

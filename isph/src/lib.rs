@@ -42,6 +42,7 @@ pub mod output;
 pub mod particles;
 pub mod placement;
 pub mod pressure;
+pub mod process;
 pub mod progress;
 pub mod region;
 pub mod rheology;
