@@ -1,5 +1,6 @@
-//! Pressure probes and wall forces (issue 22): a tank at rest against hydrostatics, and the
-//! impact time of the Lobovsky et al. (2014) dam break against the experiment.
+//! Pressure probes and wall forces (issue 22): a tank at rest against hydrostatics, the
+//! impact time of the Lobovsky et al. (2014) dam break against the experiment, and the force on
+//! the gate plate against interFoam.
 
 use e2e::{data, scratch};
 use isph::run::{apply_overrides, run_with, RunOptions};
@@ -211,4 +212,47 @@ fn lobovsky_impact_time_matches_the_experiment_and_the_far_wall_load_the_vof() {
         (fi / fv - 1.0).abs() < 0.15,
         "far-wall load over the plateau {fi:.3} rho g H^2, VOF {fv:.3}"
     );
+}
+
+/// The horizontal force on the gate plate at the paper's 2.8 mm, ISPH against the committed
+/// 2.5 mm interFoam reference over 0.05-0.2 s, as RMS relative to the VOF's mean force.
+fn gate_plate_force_rms(name: &str) -> f64 {
+    let mut scene = Scene::from_file(&data().join(format!("scenes/{name}.toml"))).unwrap();
+    scene.output.vtu = false;
+    let out = scratch(&format!("loads-{name}"));
+    let (s, _) = run_with(scene.clone(), &out, true).unwrap();
+    assert_eq!(s.status, "completed");
+    let plate = scene
+        .walls
+        .iter()
+        .position(|w| w.solid_side == isph::boundary::SolidSide::Both)
+        .expect("the gate scene has a two-sided plate");
+    let (c, _) = compare::loads::force_comparison(
+        name,
+        &out,
+        &data().join("reference").join(name),
+        plate,
+        0,
+        compare::gate::FORCE_WINDOW_S,
+        &out,
+    )
+    .unwrap();
+    c.relative_rms()
+}
+
+#[test]
+fn gate_plate_force_agrees_with_the_vof_within_ten_percent_rms() {
+    // Issue 22's floor: 10 % RMS of the VOF's mean force over 0.05-0.2 s. Measured 8.6 %
+    // (submerged) and 9.9 % (regular) with each row the mean of two consecutive steps' loads,
+    // as the VOF's rows are; one step's loads per row gave 18.2 / 21.0 % (the step-to-step
+    // swing of the projection's pressure), the square lattice's 1.5 dx gap at the plate 24 /
+    // 25 %. The bound is the floor itself: the regular gate meets it by 0.1 point.
+    for name in ["gate_submerged", "gate_regular"] {
+        let rms = gate_plate_force_rms(name);
+        assert!(
+            rms < 0.10,
+            "{name}: plate force {:.1} % RMS of the VOF's mean",
+            100.0 * rms
+        );
+    }
 }

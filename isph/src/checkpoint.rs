@@ -71,6 +71,10 @@ pub struct RunState {
     /// t, then the pressure and viscous force on each wall segment [N/m] (`output.wall_forces`).
     #[serde(default)]
     pub wall_force_rows: Vec<Vec<f64>>,
+    /// The loads after the step before the next history time, taken when the run foresaw that
+    /// the next step reaches it; the row there is their mean with its own (`StepLoads::mean_with`).
+    #[serde(default)]
+    pub pending_loads: Option<crate::loads::StepLoads>,
     /// Where and when the front stopped, once `output.arrest` found it.
     #[serde(default)]
     pub arrest: Option<crate::arrest::Arrest>,

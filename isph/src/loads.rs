@@ -29,6 +29,14 @@
 //!
 //! A wall particle belongs to the segment of the scene's walls closest to it (half to each of
 //! two equidistant ones, at a corner); for a two-sided plate that is both faces and the end.
+//!
+//! A history row is the mean of the loads after the step that reached the history time and
+//! after the step before it (`StepLoads::mean_with`), as the VOF's rows are
+//! (`openfoam_cases/src/loads/read.rs`): the pressure of a projection method swings from one
+//! step to the next (the submerged gate's plate force by up to 26 N/m of 50 N/m between
+//! consecutive steps at 2.8 mm), and one step's value per row aliases that swing into the
+//! history. The row at t = 0 and a row after a step the run could not foresee (none today: the
+//! step is `Simulation::next_dt`, known one step ahead) hold their own step's loads alone.
 
 use crate::boundary::Walls;
 use crate::config::{invalid, SceneError};
@@ -36,6 +44,35 @@ use crate::geometry::Vec2;
 use crate::kernel::Kernel;
 use crate::neighbours::{Neighbours, PeriodicX};
 use crate::particles::Particles;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The loads of one state: the probe pressures [Pa] and the wall forces [N per m of span] in
+/// the columns of `wall_forces.csv` after t_s, with the step count of the state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepLoads {
+    pub step: u64,
+    pub probes_pa: Vec<f64>,
+    pub wall_forces_n_m: Vec<f64>,
+}
+
+impl StepLoads {
+    /// The loads a history row holds: the mean of these and `before`'s when `before` was taken
+    /// one step earlier, else these alone.
+    pub fn mean_with(self, before: Option<StepLoads>) -> StepLoads {
+        match before {
+            Some(b) if b.step + 1 == self.step => {
+                let mean = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| 0.5 * (x + y)).collect();
+                StepLoads {
+                    probes_pa: mean(&self.probes_pa, &b.probes_pa),
+                    wall_forces_n_m: mean(&self.wall_forces_n_m, &b.wall_forces_n_m),
+                    step: self.step,
+                }
+            }
+            _ => self,
+        }
+    }
+}
 
 /// A probe whose kernel is filled by fluid to less than this fraction (sum of V_j W over fluid
 /// particles) is dry and reads 0: a single particle at one spacing from the probe fills about
@@ -62,7 +99,7 @@ pub fn probe_pressures(
 ) -> Vec<f64> {
     let support = kernel.support();
     probes
-        .iter()
+        .par_iter()
         .map(|q| {
             let x = Vec2::new(q[0], q[1]);
             let (mut num, mut den, mut fluid) = (0.0, 0.0, 0.0);
@@ -203,45 +240,73 @@ impl WallSegments {
 
 /// The pressure force the fluid exerts on every wall particle [N per m of span], from the pair
 /// terms of the step's pressure acceleration (Eq. 22; Hu & Adams 2006 for several phases) with
-/// the neighbours `nb` the last projection used.
+/// the neighbours `nb` the last projection used. A wall particle's row lists exactly its fluid
+/// neighbours, with r_ji = -r_ij and the same (dW/dr)/r, so each wall sums its own pairs (in
+/// parallel, each in its row's order).
 pub fn wall_pressure_forces(p: &Particles, nb: &Neighbours) -> Vec<Vec2> {
     let nf = p.n_fluid;
     let multiphase = p.is_multiphase();
-    let mut on_wall = vec![Vec2::zeros(); p.n_wall()];
-    for i in 0..nf {
-        let (pi, ri, mi) = (p.pressure[i], p.density[i], p.mass[i]);
-        for q in nb.range(i) {
-            let j = nb.j[q] as usize;
-            if j < nf {
-                continue;
-            }
+    (nf..p.len())
+        .into_par_iter()
+        .map(|j| {
             let (pj, rj, mj) = (p.pressure[j], p.density[j], p.mass[j]);
-            // minus the force on fluid particle i due to wall particle j
-            let c = if multiphase {
-                let (vi, vj) = (mi / ri, mj / rj);
-                (vi * vi + vj * vj) * (rj * pi + ri * pj) / (ri + rj)
-            } else {
-                mi * mj * (pi / (ri * ri) + pj / (rj * rj))
-            };
-            on_wall[j - nf] += nb.rij[q] * (c * nb.f[q]);
-        }
-    }
-    on_wall
+            let mut on_wall = Vec2::zeros();
+            for q in nb.range(j) {
+                let i = nb.j[q] as usize;
+                let (pi, ri, mi) = (p.pressure[i], p.density[i], p.mass[i]);
+                // minus the force on fluid particle i due to wall particle j
+                let c = if multiphase {
+                    let (vi, vj) = (mi / ri, mj / rj);
+                    (vi * vi + vj * vj) * (rj * pi + ri * pj) / (ri + rj)
+                } else {
+                    mi * mj * (pi / (ri * ri) + pj / (rj * rj))
+                };
+                // grad_i W_ij = f r_ij = -f r_ji, and r_ji is what row j holds
+                on_wall -= nb.rij[q] * (c * nb.f[q]);
+            }
+            on_wall
+        })
+        .collect()
 }
 
-/// One row of `wall_forces.csv` at time `t` [s]: the pressure and viscous force on each
+/// The columns of a `wall_forces.csv` row after t_s: the pressure and viscous force on each
 /// segment. `viscous_on_fluid` is the viscous force of each wall particle on the fluid
 /// of the last step (`Simulation::viscous_wall_force`), empty for an inviscid scene.
-pub fn wall_force_row(t: f64, seg: &WallSegments, pressure_on_wall: &[Vec2], viscous_on_fluid: &[Vec2]) -> Vec<f64> {
+pub fn wall_force_values(seg: &WallSegments, pressure_on_wall: &[Vec2], viscous_on_fluid: &[Vec2]) -> Vec<f64> {
     let fp = seg.gather(pressure_on_wall);
     let fv = if viscous_on_fluid.is_empty() {
         vec![Vec2::zeros(); seg.segments.len()]
     } else {
         seg.gather(viscous_on_fluid).into_iter().map(|f| -f).collect()
     };
-    let mut row = vec![t];
+    let mut row = Vec::with_capacity(4 * fp.len());
     for (a, b) in fp.iter().zip(&fv) {
         row.extend([a.x, a.y, b.x, b.y]);
     }
     row
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn loads(step: u64, p: f64, f: f64) -> StepLoads {
+        StepLoads {
+            step,
+            probes_pa: vec![p, 2.0 * p],
+            wall_forces_n_m: vec![f],
+        }
+    }
+
+    #[test]
+    fn a_row_is_the_mean_with_the_step_just_before_and_only_that_one() {
+        let m = loads(8, 10.0, 4.0).mean_with(Some(loads(7, 20.0, 6.0)));
+        assert_eq!(m, loads(8, 15.0, 5.0));
+        // loads from two steps back, or none (t = 0), leave the row its own step's loads
+        assert_eq!(
+            loads(8, 10.0, 4.0).mean_with(Some(loads(6, 20.0, 6.0))),
+            loads(8, 10.0, 4.0)
+        );
+        assert_eq!(loads(0, 10.0, 4.0).mean_with(None), loads(0, 10.0, 4.0));
+    }
 }

@@ -85,7 +85,14 @@ const HISTORIES: [&str; 3] = ["front.csv", "steps.csv", "density_error.csv"];
 #[test]
 fn a_killed_run_resumed_from_its_checkpoint_ends_bit_identical() {
     let dir = scratch("resume");
-    let s = scene("dambreak_water_mm.toml");
+    // with probes and wall forces written at every step, so that every checkpoint carries the
+    // loads of the step before a history row (a row is the mean of two steps' loads): restored
+    // without them, the first row after the resume would differ
+    let text = std::fs::read_to_string(scene("dambreak_water_mm.toml")).unwrap();
+    let text = text.replace("history_interval_s = 0.002", "history_interval_s = 0.0002")
+        + "pressure_probes_m = [[0.0, 0.01], [0.03, 0.0]]\nwall_forces = true\n";
+    let s = dir.join("scene.toml");
+    std::fs::write(&s, text).unwrap();
     let s = s.to_str().unwrap();
     let (full, killed) = (dir.join("full"), dir.join("killed"));
     let common = [
@@ -130,7 +137,13 @@ fn a_killed_run_resumed_from_its_checkpoint_ends_bit_identical() {
     ok(&["run", "--resume", ckpt.to_str().unwrap(), "--quiet", "--threads", "1"]);
     assert_no_partial(&killed);
     let mut names = HISTORIES.to_vec();
-    names.extend(["fields/t_0.3000.vtu", "surface/t_0.3000.csv", "fields/fields.pvd"]);
+    names.extend([
+        "pressure_probes.csv",
+        "wall_forces.csv",
+        "fields/t_0.3000.vtu",
+        "surface/t_0.3000.csv",
+        "fields/fields.pvd",
+    ]);
     assert_same(&full, &killed, &names);
     // bad --resume input is refused by name
     let out = run(&["run", "--resume", dir.join("missing.json").to_str().unwrap()]);

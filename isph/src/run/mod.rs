@@ -111,10 +111,7 @@ pub struct Control {
 /// state to `checkpoints/last_good.json` and `fields/last_good.vtu`, its histories and its summary,
 /// and returns the error.
 pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, Simulation), RunError> {
-    let io = RunOutputs {
-        out,
-        wall_start: Instant::now(),
-    };
+    let wall_start = Instant::now();
     std::fs::create_dir_all(out).map_err(|source| OutputError::Io {
         path: out.to_path_buf(),
         source,
@@ -129,6 +126,10 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
     if let Some(f) = control.fault {
         sim.inject_fault(f);
     }
+    let io = RunOutputs {
+        wall_start,
+        ..RunOutputs::new(out, &sim)
+    };
     if !control.quiet && resumed.is_none() {
         for w in sim.warnings() {
             eprintln!("{w}");
@@ -139,18 +140,24 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
     let checkpoint_dt = sim.scene.output.checkpoint_interval_s;
     let out_times = sim.scene.output.times_s.clone();
     let mut progress = Progress::new(&sim.scene.name, t_end, control.quiet);
+    let fresh = resumed.is_none();
     let mut st = match resumed {
         Some(st) => st,
         None => start_state(&sim, &io, history_dt)?,
     };
     let mut status = String::from("completed");
     let mut error: Option<SimError> = None;
+    let next_event = |st: &RunState| match out_times.get(st.next_output) {
+        Some(&t) => t.min(t_end),
+        None => t_end,
+    };
+    if fresh {
+        // (a resumed run has the pending loads of its checkpoint)
+        let event = next_event(&st);
+        take_pending_loads(&mut sim, &io, &mut st, event, t_end);
+    }
     while sim.time < t_end * (1.0 - 1e-12) {
-        let mut event = t_end;
-        if st.next_output < out_times.len() {
-            event = event.min(out_times[st.next_output]);
-        }
-        let rep = match sim.step(event) {
+        let rep = match sim.step(next_event(&st)) {
             Ok(r) => r,
             Err(e) => {
                 status = format!("failed: {e}");
@@ -177,6 +184,8 @@ pub fn execute(start: Start, out: &Path, control: &Control) -> Result<(Summary, 
             io.write_outputs(&sim, out_times[st.next_output], &mut st.pvd)?;
             st.next_output += 1;
         }
+        let event = next_event(&st);
+        take_pending_loads(&mut sim, &io, &mut st, event, t_end);
         if let (Some(cdt), Some(next)) = (checkpoint_dt, st.next_checkpoint_s) {
             if sim.time >= next - 1e-9 * cdt {
                 let mut next = next;
@@ -261,6 +270,24 @@ fn write_final_state(
         io.checkpoint(sim, st, &crate::checkpoint::path_at(io.out, sim.time))?;
     }
     Ok(())
+}
+
+/// Takes the loads of the present state into `st.pending_loads` when the next step, which ends
+/// no later than `event` [s], will reach the next history time: its row is then the mean of
+/// both steps' loads (`loads::StepLoads::mean_with`). Called before a checkpoint is written,
+/// which carries them, so a resumed run writes the rows an uninterrupted one does.
+fn take_pending_loads(sim: &mut Simulation, io: &RunOutputs, st: &mut RunState, event: f64, t_end: f64) {
+    if !io.wants_loads(sim) || sim.time >= t_end * (1.0 - 1e-12) {
+        return;
+    }
+    let started = Instant::now();
+    // the step `Simulation::step` will take, and the test the loop makes after it
+    let t_next = sim.time + sim.next_dt(event).0;
+    if t_next >= st.next_history_s - 1e-12 * t_end {
+        st.pending_loads = io.loads_now(sim);
+    }
+    sim.times
+        .add("outputs.probes_and_wall_forces", started.elapsed().as_secs_f64());
 }
 
 /// The counters of a run starting at t = 0: the first history rows, and the outputs due at 0.

@@ -46,9 +46,61 @@ pub fn gauge_header(gauges_x_m: &[f64]) -> Vec<String> {
 pub struct RunOutputs<'a> {
     pub out: &'a Path,
     pub wall_start: Instant,
+    /// The wall segment of each wall particle, when the scene writes wall forces (the wall
+    /// particles do not move, so this is found once).
+    pub wall_segments: Option<loads::WallSegments>,
 }
 
-impl RunOutputs<'_> {
+impl<'a> RunOutputs<'a> {
+    pub fn new(out: &'a Path, sim: &Simulation) -> Self {
+        RunOutputs {
+            out,
+            wall_start: Instant::now(),
+            wall_segments: sim
+                .scene
+                .output
+                .wall_forces
+                .then(|| loads::WallSegments::new(&sim.walls, &sim.particles)),
+        }
+    }
+
+    /// Whether the scene asks for probes or wall forces.
+    pub fn wants_loads(&self, sim: &Simulation) -> bool {
+        !sim.scene.output.pressure_probes_m.is_empty() || sim.scene.output.wall_forces
+    }
+
+    /// The probe pressures and wall forces of the present state, None when the scene asks for
+    /// neither.
+    pub fn loads_now(&self, sim: &Simulation) -> Option<loads::StepLoads> {
+        if !self.wants_loads(sim) {
+            return None;
+        }
+        let out = &sim.scene.output;
+        let probes_pa = if out.pressure_probes_m.is_empty() {
+            Vec::new()
+        } else {
+            loads::probe_pressures(
+                &sim.particles,
+                &sim.kernel,
+                sim.periodic,
+                &sim.probe_dry(),
+                &out.pressure_probes_m,
+            )
+        };
+        let wall_forces_n_m = match &self.wall_segments {
+            Some(seg) => {
+                let pressure = loads::wall_pressure_forces(&sim.particles, &sim.nb_star);
+                loads::wall_force_values(seg, &pressure, &sim.viscous_wall_force)
+            }
+            None => Vec::new(),
+        };
+        Some(loads::StepLoads {
+            step: sim.steps,
+            probes_pa,
+            wall_forces_n_m,
+        })
+    }
+
     /// Appends the present state to the histories of `st`; returns the seconds the probes and
     /// wall forces took (0 when the scene asks for neither).
     pub fn record(&self, sim: &Simulation, st: &mut RunState) -> f64 {
@@ -79,32 +131,21 @@ impl RunOutputs<'_> {
             st.gauge_rows.push(row);
         }
         let loads_start = Instant::now();
-        let out = &sim.scene.output;
-        if !out.pressure_probes_m.is_empty() {
-            let mut row = vec![sim.time];
-            row.extend(loads::probe_pressures(
-                &sim.particles,
-                &sim.kernel,
-                sim.periodic,
-                &sim.probe_dry(),
-                &out.pressure_probes_m,
-            ));
-            st.probe_rows.push(row);
+        if let Some(now) = self.loads_now(sim) {
+            let row = now.mean_with(st.pending_loads.take());
+            if !sim.scene.output.pressure_probes_m.is_empty() {
+                st.probe_rows
+                    .push(std::iter::once(sim.time).chain(row.probes_pa).collect());
+            }
+            if sim.scene.output.wall_forces {
+                st.wall_force_rows
+                    .push(std::iter::once(sim.time).chain(row.wall_forces_n_m).collect());
+            }
         }
-        if out.wall_forces {
-            let seg = loads::WallSegments::new(&sim.walls, &sim.particles);
-            let pressure = loads::wall_pressure_forces(&sim.particles, &sim.nb_star);
-            st.wall_force_rows.push(loads::wall_force_row(
-                sim.time,
-                &seg,
-                &pressure,
-                &sim.viscous_wall_force,
-            ));
-        }
-        let loads_s = if out.pressure_probes_m.is_empty() && !out.wall_forces {
-            0.0
-        } else {
+        let loads_s = if self.wants_loads(sim) {
             loads_start.elapsed().as_secs_f64()
+        } else {
+            0.0
         };
         st.density_error_rows.push(vec![
             sim.time,
@@ -205,8 +246,8 @@ impl RunOutputs<'_> {
             let header = loads::probe_header(sim.scene.output.pressure_probes_m.len());
             output::write_csv(&out.join("pressure_probes.csv"), &header, &st.probe_rows)?;
         }
-        if sim.scene.output.wall_forces {
-            let header = loads::WallSegments::new(&sim.walls, &sim.particles).header();
+        if let Some(seg) = &self.wall_segments {
+            let header = seg.header();
             output::write_csv(&out.join("wall_forces.csv"), &header, &st.wall_force_rows)?;
         }
         output::write_csv(
