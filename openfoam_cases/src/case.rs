@@ -59,6 +59,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
             why: format!("{cell} m gives {} cells; at most 4e6 are allowed", layout.n_cells()),
         });
     }
+    let u_bc = velocity_bc(scene)?;
     let write_interval = write_interval(scene)?;
     let loads = LoadPlan::new(scene, &layout, vof.air_density_kg_m3)?;
     let phases = vof_phases(scene)?;
@@ -175,7 +176,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
     write_scene(scene, &dir.join("scene.toml"))?;
     put(
         &format!("{t0}/U"),
-        field_file("volVectorField", "U", "[0 1 -1 0 0 0 0]", "uniform (0 0 0)", U_BC),
+        field_file("volVectorField", "U", "[0 1 -1 0 0 0 0]", "uniform (0 0 0)", &u_bc),
     )?;
     put(
         &format!("{t0}/p_rgh"),
@@ -561,8 +562,31 @@ solver PBiCGStab;\n        preconditioner DILU;\n        tolerance 1e-7;\n      
 PIMPLE\n{\n    momentumPredictor yes;\n    nOuterCorrectors 1;\n    nCorrectors 3;\n    \
 nNonOrthogonalCorrectors 0;\n}\n\nrelaxationFactors\n{\n    equations\n    {\n        \".*\" 1;\n    }\n}\n";
 
-const U_BC: &str = "    walls\n    {\n        type noSlip;\n    }\n    atmosphere\n    {\n        \
-type pressureInletOutletVelocity;\n        value uniform (0 0 0);\n    }\n";
+/// The velocity boundary conditions: the walls no-slip (`noSlip`), or free-slip (`slip`: zero
+/// normal velocity, zero tangential stress) when every wall of the scene is `slip = "free_slip"`,
+/// as ISPH's walls are then; the case has one wall patch group, so a scene mixing the two is
+/// refused.
+fn velocity_bc(scene: &Scene) -> Result<String, CaseError> {
+    use isph::boundary::WallSlip;
+    let free = scene.walls.iter().filter(|w| w.slip == WallSlip::FreeSlip).count();
+    let wall = match free {
+        0 => "noSlip",
+        n if n == scene.walls.len() => "slip",
+        _ => {
+            let k = scene.walls.iter().position(|w| w.slip == WallSlip::FreeSlip).unwrap_or(0);
+            return Err(CaseError::Unsupported {
+                field: format!("walls[{k}].slip"),
+                why: "\"free_slip\" on some walls and \"no_slip\" on others; the VOF case takes one \
+                      condition for all walls: make every wall free_slip or none"
+                    .into(),
+            });
+        }
+    };
+    Ok(format!(
+        "    walls\n    {{\n        type {wall};\n    }}\n    atmosphere\n    {{\n        \
+         type pressureInletOutletVelocity;\n        value uniform (0 0 0);\n    }}\n"
+    ))
+}
 const P_BC: &str = "    walls\n    {\n        type fixedFluxPressure;\n        value uniform 0;\n    }\n    \
 atmosphere\n    {\n        type totalPressure;\n        p0 uniform 0;\n    }\n";
 const ALPHA_BC: &str = "    walls\n    {\n        type zeroGradient;\n    }\n    atmosphere\n    {\n        \
@@ -741,6 +765,24 @@ mod tests {
         assert!(text.contains("transportModel strainRateFunction;") && !text.contains("HerschelBulkley"));
         // the Papanastasiou plateau over rho, as the cap below
         assert_eq!(nu0, Some((25.0 * 100.0 + 0.07 * 10.0) / 1200.0));
+    }
+
+    #[test]
+    fn free_slip_walls_write_slip_and_a_mix_is_refused_by_name() {
+        use isph::boundary::{SolidSide, Wall, WallSlip};
+        let mut s = mud();
+        assert!(velocity_bc(&s).unwrap().contains("type noSlip;"));
+        s.walls[0].slip = WallSlip::FreeSlip;
+        let bc = velocity_bc(&s).unwrap();
+        assert!(bc.contains("type slip;") && !bc.contains("noSlip"), "{bc}");
+        s.walls.push(Wall {
+            points_m: vec![[1.0, 0.0], [1.0, 0.1]],
+            solid_side: SolidSide::Both,
+            thickness_m: Some(0.006),
+            slip: WallSlip::NoSlip,
+        });
+        let e = velocity_bc(&s).unwrap_err().to_string();
+        assert!(e.contains("walls[0].slip") && e.contains("free_slip"), "{e}");
     }
 
     #[test]
