@@ -26,6 +26,7 @@
 //!   differences, isoline distances), `vof` (live or committed VOF reference), `plot` (figures).
 
 pub mod arrest;
+pub mod budget;
 pub mod cases;
 pub mod ci_gate;
 pub mod converge;

@@ -178,6 +178,46 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Model-form budget of a scene (issue 18): the base run and one run per --option (each
+    /// alone), in ISPH at each --dx and in interFoam at each --cell where the option exists;
+    /// the shift of the front at each output time, of the free surface (RMS) and of the runout
+    /// (with output.arrest) from the base run; writes <out>/budget.csv and budget.md. Exits 2 on
+    /// bad input, having run nothing.
+    Budget {
+        scene: PathBuf,
+        /// <label>: <edit>; <edit> with each edit <field path>=<TOML value> or !<field path>
+        /// (remove), e.g. 'free-slip bed: walls[0].slip="free_slip"', 'no LES: !turbulence'
+        /// (repeat for several).
+        #[arg(long = "option", required = true)]
+        options: Vec<String>,
+        /// ISPH spacings [m], comma-separated [default: the scene's].
+        #[arg(long, value_delimiter = ',')]
+        dx: Vec<f64>,
+        /// VOF cell sizes [m], comma-separated [default: the scene's vof.cell_m].
+        #[arg(long, value_delimiter = ',')]
+        cell: Vec<f64>,
+        /// End time of every run [s], overriding the scene's.
+        #[arg(long = "t-end")]
+        t_end: Option<f64>,
+        /// VOF: `live` runs interFoam for the options (a base the scene's data/reference holds
+        /// at that cell is read, not run), `committed` reads the committed base runs only,
+        /// `auto` is live when interFoam is on PATH.
+        #[arg(long, value_enum, default_value_t = compare::vof::VofMode::Auto)]
+        vof: compare::vof::VofMode,
+        /// MPI processes of each interFoam run.
+        #[arg(long, default_value_t = 2)]
+        np: usize,
+        /// Concurrent ISPH runs, each with max(1, cores / N) threads.
+        #[arg(long, default_value_t = 1)]
+        jobs: usize,
+        /// Output directory [default: runs/budget/<scene file name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        data: Option<PathBuf>,
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Runout at arrest over spacing, from finished runs of a scene with `output.arrest`
     /// (`isph run <scene> --dx ...`, `openfoam_cases run <scene> --cell ...`): each solver's
     /// runout per level with its order and GCI, the two against each other, the arrested
@@ -294,6 +334,41 @@ fn main() -> ExitCode {
             jobs,
         }),
         cmd @ Command::Sensitivity { .. } => sensitivity(sensitivity_options(cmd)),
+        Command::Budget {
+            scene,
+            options,
+            dx,
+            cell,
+            t_end,
+            vof,
+            np,
+            jobs,
+            out,
+            data,
+            quiet,
+        } => {
+            let opts = compare::budget::Options {
+                out: Some(out.unwrap_or_else(|| compare::budget::default_out(&scene))),
+                scene,
+                options,
+                dx_m: dx,
+                cell_m: cell,
+                t_end_s: t_end,
+                vof,
+                np,
+                jobs,
+                data: compare::cases::data_dir(data.as_deref()),
+                quiet,
+            };
+            match compare::budget::run(&opts) {
+                Ok(w) => {
+                    print!("{}", std::fs::read_to_string(&w.markdown).unwrap_or_default());
+                    println!("report: {}", w.markdown.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => failure(&e),
+            }
+        }
         Command::Arrest { scene, isph, vof, out } => arrest(&scene, &isph, &vof, &out),
         Command::Multiphase { out, data, quiet, vof } => {
             let opts = compare::multiphase::Options {

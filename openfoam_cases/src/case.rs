@@ -573,7 +573,11 @@ fn velocity_bc(scene: &Scene) -> Result<String, CaseError> {
         0 => "noSlip",
         n if n == scene.walls.len() => "slip",
         _ => {
-            let k = scene.walls.iter().position(|w| w.slip == WallSlip::FreeSlip).unwrap_or(0);
+            let k = scene
+                .walls
+                .iter()
+                .position(|w| w.slip == WallSlip::FreeSlip)
+                .unwrap_or(0);
             return Err(CaseError::Unsupported {
                 field: format!("walls[{k}].slip"),
                 why: "\"free_slip\" on some walls and \"no_slip\" on others; the VOF case takes one \

@@ -68,7 +68,7 @@ pub fn parse(spec: &str) -> Result<Vary, CompareError> {
 }
 
 /// A path segment: a table key, then any array indices (`regions[0]`).
-fn segments(path: &str) -> Result<Vec<(String, Vec<usize>)>, CompareError> {
+fn segments(path: &str, flag: &str) -> Result<Vec<(String, Vec<usize>)>, CompareError> {
     path.split('.')
         .map(|seg| {
             let (key, rest) = seg.split_at(seg.find('[').unwrap_or(seg.len()));
@@ -77,16 +77,16 @@ fn segments(path: &str) -> Result<Vec<(String, Vec<usize>)>, CompareError> {
             while let Some(r) = rest.strip_prefix('[') {
                 let (n, tail) = r
                     .split_once(']')
-                    .ok_or_else(|| bad(format!("--vary {path}: `[` without `]` in `{seg}`")))?;
+                    .ok_or_else(|| bad(format!("{flag} {path}: `[` without `]` in `{seg}`")))?;
                 idx.push(
                     n.trim()
                         .parse()
-                        .map_err(|_| bad(format!("--vary {path}: `[{n}]` is not an array index (0, 1, ...)")))?,
+                        .map_err(|_| bad(format!("{flag} {path}: `[{n}]` is not an array index (0, 1, ...)")))?,
                 );
                 rest = tail;
             }
             if key.is_empty() || !rest.is_empty() {
-                return Err(bad(format!("--vary {path}: `{seg}` is not a field name")));
+                return Err(bad(format!("{flag} {path}: `{seg}` is not a field name")));
             }
             Ok((key.to_string(), idx))
         })
@@ -111,14 +111,19 @@ fn kind(v: &toml::Value) -> String {
 
 /// The value at `path` in `root`, mutable.
 fn at<'a>(root: &'a mut toml::Value, path: &str) -> Result<&'a mut toml::Value, CompareError> {
+    at_for(root, path, "--vary")
+}
+
+/// The value at `path` in `root`, mutable; errors name the option `flag` that gave the path.
+pub fn at_for<'a>(root: &'a mut toml::Value, path: &str, flag: &str) -> Result<&'a mut toml::Value, CompareError> {
     let mut here = root;
     let mut walked = String::new();
-    for (key, idx) in segments(path)? {
+    for (key, idx) in segments(path, flag)? {
         let table = match here {
             toml::Value::Table(t) => t,
             other => {
                 return Err(bad(format!(
-                    "--vary {path}: unknown field path: `{walked}` is {}, it has no field `{key}`",
+                    "{flag} {path}: unknown field path: `{walked}` is {}, it has no field `{key}`",
                     kind(other)
                 )))
             }
@@ -129,7 +134,7 @@ fn at<'a>(root: &'a mut toml::Value, path: &str) -> Result<&'a mut toml::Value, 
         } else {
             walked.as_str()
         };
-        let msg = format!("--vary {path}: unknown field path: {name} has no field `{key}` (it has: {fields})");
+        let msg = format!("{flag} {path}: unknown field path: {name} has no field `{key}` (it has: {fields})");
         here = table.get_mut(&key).ok_or_else(|| bad(msg))?;
         walked = if walked.is_empty() {
             key.clone()
@@ -142,13 +147,13 @@ fn at<'a>(root: &'a mut toml::Value, path: &str) -> Result<&'a mut toml::Value, 
                     let n = a.len();
                     a.get_mut(k).ok_or_else(|| {
                         bad(format!(
-                            "--vary {path}: unknown field path: `{walked}` has {n} elements, no [{k}]"
+                            "{flag} {path}: unknown field path: `{walked}` has {n} elements, no [{k}]"
                         ))
                     })?
                 }
                 other => {
                     return Err(bad(format!(
-                        "--vary {path}: `{walked}` is {}, not an array",
+                        "{flag} {path}: `{walked}` is {}, not an array",
                         kind(other)
                     )))
                 }
