@@ -184,3 +184,45 @@ fn the_mud_stops_in_the_long_flume_beyond_the_analytic_bound() {
         rep.surface_rms_m[0]
     );
 }
+
+#[test]
+fn budget_shifts_are_zero_for_a_no_op_and_a_free_slip_bed_runs_further() {
+    // `compare budget` at 9 mm to 0.2 s, ISPH only: an option that sets a field to its own
+    // value must give a run identical to the base (shift 0 to the bit, surface shift 0), and a
+    // free-slip bed, which removes the bed's shear stress, lets the front run further (measured
+    // +8.2 mm at 0.2 s, 1.1 % of the front); an option that removes a table the scene lacks is
+    // refused by name before anything runs.
+    let out = scratch("budget");
+    let mut opts = compare::budget::Options {
+        scene: data().join("scenes/dambreak_mud.toml"),
+        options: vec![
+            "same: fluid.density_kg_m3=1200.0".into(),
+            "free-slip bed: walls[0].slip=\"free_slip\"".into(),
+        ],
+        dx_m: vec![0.009],
+        cell_m: vec![],
+        t_end_s: Some(0.2),
+        vof: compare::vof::VofMode::Committed,
+        np: 1,
+        jobs: 1,
+        out: Some(out.clone()),
+        data: data(),
+        quiet: true,
+    };
+    let w = compare::budget::run(&opts).unwrap();
+    let csv = std::fs::read_to_string(&w.csv).unwrap();
+    let value = |option: &str, quantity: &str| -> f64 {
+        let row = csv
+            .lines()
+            .find(|l| l.starts_with(&format!("isph,0.009,{option},{quantity},0.2,")))
+            .unwrap_or_else(|| panic!("{option} {quantity} in\n{csv}"));
+        row.rsplit(',').next().unwrap().parse().unwrap()
+    };
+    assert_eq!(value("same", "front_m"), 0.0);
+    assert_eq!(value("same", "surface_rms_shift_m"), 0.0);
+    let slip = value("free-slip bed", "front_m");
+    assert!(slip > 0.002, "free-slip bed moved the front by {slip:.4} m");
+    opts.options = vec!["bad: !porosity".into()];
+    let e = compare::budget::run(&opts).unwrap_err().to_string();
+    assert!(e.contains("bad") && e.contains("porosity"), "{e}");
+}
