@@ -429,7 +429,7 @@ fn main() -> ExitCode {
 fn gate(opts: &compare::ci_gate::Options) -> ExitCode {
     match compare::ci_gate::run(opts) {
         Ok(r) => {
-            print!("{}", compare::ci_gate::report::markdown(&r.rows));
+            print!("{}", std::fs::read_to_string(&r.markdown).unwrap_or_default());
             println!("written: {} and {}", r.markdown.display(), r.junit.display());
             if r.passed() {
                 ExitCode::SUCCESS

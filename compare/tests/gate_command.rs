@@ -91,6 +91,17 @@ fn the_command_checks_a_result_directory() {
         "{md}"
     );
     assert_eq!(md.lines().filter(|l| l.ends_with("| pass |")).count(), 7);
+    // beside the limits, not gated: the result against the reference's own uncertainty (its
+    // three VOF levels), per region at the gated times
+    assert!(
+        md.contains("## gate_regular: against the reference's own uncertainty (informative, not gated)"),
+        "{md}"
+    );
+    for t in ["0.12", "0.19"] {
+        for region in ["reservoir", "jump", "downstream"] {
+            assert!(md.contains(&format!("| {t} | {region} |")), "{t} s {region}: {md}");
+        }
+    }
     let xml = std::fs::read_to_string(out.join("gate.xml")).unwrap();
     assert_balanced(&xml);
     assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>"));

@@ -177,6 +177,46 @@ pub fn evaluate(results: &Path, limits: &[Limit], references: &Path) -> Result<V
     Ok(rows)
 }
 
+/// The result in `results` against its reference's own uncertainty, per region, at the times
+/// its surface limits check (`uncertainty::bands_at`), as a markdown section of `gate.md`;
+/// a line saying so where the reference has fewer than three levels. It informs and does not gate: the
+/// limits are set by fault injection at the gate's coarse spacing, the band says how much of a
+/// difference the reference itself cannot resolve (issue 18 item 4).
+fn reference_bands(results: &Path, limits: &[Limit], references: &Path) -> String {
+    let Ok(run) = outcome(results) else {
+        return String::new();
+    };
+    let Ok((dir, scene)) = reference(references, &run.scene) else {
+        return String::new();
+    };
+    let mut times: Vec<f64> = limits
+        .iter()
+        .filter(|l| l.scene == run.scene && matches!(l.quantity, Gated::Surface(_)))
+        .flat_map(|l| l.times_s.iter().copied())
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let levels = crate::uncertainty::committed_levels(&dir);
+    if levels.len() < 3 {
+        return format!(
+            "\n## {}: no band of the reference's own uncertainty\n\nIts reference has {} VOF level(s) in {}; a band needs three.\n",
+            run.scene,
+            levels.len(),
+            dir.display()
+        );
+    }
+    let bands = crate::uncertainty::bands_at(&scene, &levels, results, &times);
+    if bands.is_empty() {
+        return String::new();
+    }
+    let cells = [levels[0].0, levels[1].0, levels[2].0];
+    format!(
+        "\n## {}: against the reference's own uncertainty (informative, not gated)\n\n{}",
+        run.scene,
+        crate::uncertainty::band_markdown(&bands, cells)
+    )
+}
+
 /// What `compare gate` checks and where it writes.
 #[derive(Debug, Clone)]
 pub struct Options {
@@ -243,16 +283,23 @@ pub fn run(opts: &Options) -> Result<Outcome, CompareError> {
         loaded.push(scene);
     }
     let mut rows = Vec::new();
+    let mut checked: Vec<PathBuf> = Vec::new();
     for dir in &opts.results {
         rows.extend(evaluate(dir, &limits, &opts.references)?);
+        checked.push(dir.clone());
     }
     for scene in loaded {
         let out = opts.out.join("runs").join(&scene.name);
         rows.extend(check(scene, &limits, &opts.references, &out)?);
+        checked.push(out);
+    }
+    let mut md = report::markdown(&rows);
+    for dir in &checked {
+        md.push_str(&reference_bands(dir, &limits, &opts.references));
     }
     let markdown = opts.out.join("gate.md");
     let junit = opts.out.join("gate.xml");
-    isph::output::write_atomic(&markdown, report::markdown(&rows).as_bytes())?;
+    isph::output::write_atomic(&markdown, md.as_bytes())?;
     isph::output::write_atomic(&junit, report::junit(&rows).as_bytes())?;
     Ok(Outcome { rows, markdown, junit })
 }
