@@ -334,41 +334,7 @@ fn main() -> ExitCode {
             jobs,
         }),
         cmd @ Command::Sensitivity { .. } => sensitivity(sensitivity_options(cmd)),
-        Command::Budget {
-            scene,
-            options,
-            dx,
-            cell,
-            t_end,
-            vof,
-            np,
-            jobs,
-            out,
-            data,
-            quiet,
-        } => {
-            let opts = compare::budget::Options {
-                out: Some(out.unwrap_or_else(|| compare::budget::default_out(&scene))),
-                scene,
-                options,
-                dx_m: dx,
-                cell_m: cell,
-                t_end_s: t_end,
-                vof,
-                np,
-                jobs,
-                data: compare::cases::data_dir(data.as_deref()),
-                quiet,
-            };
-            match compare::budget::run(&opts) {
-                Ok(w) => {
-                    print!("{}", std::fs::read_to_string(&w.markdown).unwrap_or_default());
-                    println!("report: {}", w.markdown.display());
-                    ExitCode::SUCCESS
-                }
-                Err(e) => failure(&e),
-            }
-        }
+        cmd @ Command::Budget { .. } => budget(cmd),
         Command::Arrest { scene, isph, vof, out } => arrest(&scene, &isph, &vof, &out),
         Command::Multiphase { out, data, quiet, vof } => {
             let opts = compare::multiphase::Options {
@@ -541,6 +507,47 @@ fn failure(e: &compare::CompareError) -> ExitCode {
     match e {
         compare::CompareError::BadInput(_) => ExitCode::from(2),
         _ => ExitCode::FAILURE,
+    }
+}
+
+/// `compare budget`: runs the model-form budget and prints its report.
+fn budget(cmd: Command) -> ExitCode {
+    let Command::Budget {
+        scene,
+        options,
+        dx,
+        cell,
+        t_end,
+        vof,
+        np,
+        jobs,
+        out,
+        data,
+        quiet,
+    } = cmd
+    else {
+        unreachable!("called with Command::Budget")
+    };
+    let opts = compare::budget::Options {
+        out: Some(out.unwrap_or_else(|| compare::budget::default_out(&scene))),
+        scene,
+        options,
+        dx_m: dx,
+        cell_m: cell,
+        t_end_s: t_end,
+        vof,
+        np,
+        jobs,
+        data: compare::cases::data_dir(data.as_deref()),
+        quiet,
+    };
+    match compare::budget::run(&opts) {
+        Ok(w) => {
+            print!("{}", std::fs::read_to_string(&w.markdown).unwrap_or_default());
+            println!("report: {}", w.markdown.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => failure(&e),
     }
 }
 
