@@ -186,7 +186,7 @@ fn the_mud_stops_in_the_long_flume_beyond_the_analytic_bound() {
 }
 
 #[test]
-fn budget_shifts_are_zero_for_a_no_op_and_a_free_slip_bed_runs_further() {
+fn budget_shifts_are_zero_for_a_no_op_a_free_slip_bed_runs_further_and_plans_gather() {
     // `compare budget` at 9 mm to 0.2 s, ISPH only: an option that sets a field to its own
     // value must give a run identical to the base (shift 0 to the bit, surface shift 0), and a
     // free-slip bed, which removes the bed's shear stress, lets the front run further (measured
@@ -207,9 +207,12 @@ fn budget_shifts_are_zero_for_a_no_op_and_a_free_slip_bed_runs_further() {
         jobs: 1,
         out: Some(out.clone()),
         data: data(),
+        mode: compare::jobs::Mode::Run,
         quiet: true,
     };
-    let w = compare::budget::run(&opts).unwrap();
+    let compare::budget::Outcome::Report(w) = compare::budget::run(&opts).unwrap() else {
+        panic!("a run makes a report")
+    };
     let csv = std::fs::read_to_string(&w.csv).unwrap();
     let value = |option: &str, quantity: &str| -> f64 {
         let row = csv
@@ -222,6 +225,24 @@ fn budget_shifts_are_zero_for_a_no_op_and_a_free_slip_bed_runs_further() {
     assert_eq!(value("same", "surface_rms_shift_m"), 0.0);
     let slip = value("free-slip bed", "front_m");
     assert!(slip > 0.002, "free-slip bed moved the front by {slip:.4} m");
+    // the same study as a job list (base and two options at one spacing, ISPH only), and
+    // gathered from the directories the run wrote: the same table, byte for byte
+    opts.mode = compare::jobs::Mode::Plan(out.join("jobs.txt"));
+    let compare::budget::Outcome::Plan(file, lines) = compare::budget::run(&opts).unwrap() else {
+        panic!("a plan makes a job list")
+    };
+    assert_eq!(lines.len(), 3, "{lines:?}");
+    assert!(
+        lines.iter().all(|l| l.contains(" run ") && l.contains("--out")),
+        "{lines:?}"
+    );
+    assert_eq!(std::fs::read_to_string(file).unwrap().lines().count(), 3);
+    opts.mode = compare::jobs::Mode::Gather(out.clone());
+    let compare::budget::Outcome::Report(g) = compare::budget::run(&opts).unwrap() else {
+        panic!("a gather makes a report")
+    };
+    assert_eq!(std::fs::read_to_string(&g.csv).unwrap(), csv);
+    opts.mode = compare::jobs::Mode::Run;
     opts.options = vec!["bad: !porosity".into()];
     let e = compare::budget::run(&opts).unwrap_err().to_string();
     assert!(e.contains("bad") && e.contains("porosity"), "{e}");

@@ -207,10 +207,9 @@ enum Command {
         /// MPI processes of each interFoam run.
         #[arg(long, default_value_t = 2)]
         np: usize,
-        /// Concurrent ISPH runs, each with max(1, cores / N) threads.
-        #[arg(long, default_value_t = 1)]
-        jobs: usize,
-        /// Output directory [default: runs/budget/<scene file name>].
+        #[command(flatten)]
+        jobs: JobArgs,
+        /// Output directory [default: runs/budget/<scene file name>; with --gather, its DIR].
         #[arg(long)]
         out: Option<PathBuf>,
         #[arg(long)]
@@ -528,8 +527,14 @@ fn budget(cmd: Command) -> ExitCode {
     else {
         unreachable!("called with Command::Budget")
     };
+    let mode = jobs.mode();
+    let out = match (&out, &mode) {
+        (Some(o), _) => o.clone(),
+        (None, compare::jobs::Mode::Gather(dir)) => dir.clone(),
+        (None, _) => compare::budget::default_out(&scene),
+    };
     let opts = compare::budget::Options {
-        out: Some(out.unwrap_or_else(|| compare::budget::default_out(&scene))),
+        out: Some(out),
         scene,
         options,
         dx_m: dx,
@@ -537,14 +542,19 @@ fn budget(cmd: Command) -> ExitCode {
         t_end_s: t_end,
         vof,
         np,
-        jobs,
+        jobs: jobs.jobs,
         data: compare::cases::data_dir(data.as_deref()),
+        mode,
         quiet,
     };
     match compare::budget::run(&opts) {
-        Ok(w) => {
+        Ok(compare::budget::Outcome::Report(w)) => {
             print!("{}", std::fs::read_to_string(&w.markdown).unwrap_or_default());
             println!("report: {}", w.markdown.display());
+            ExitCode::SUCCESS
+        }
+        Ok(compare::budget::Outcome::Plan(file, lines)) => {
+            println!("plan: {} runs in {}", lines.len(), file.display());
             ExitCode::SUCCESS
         }
         Err(e) => failure(&e),

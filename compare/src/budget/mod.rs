@@ -25,6 +25,11 @@
 //! that `data/reference/<scene>/` holds at that cell size. Without interFoam (`--vof committed`,
 //! or `auto` without it on PATH) the VOF column has the committed base runs only.
 //!
+//! `--plan FILE` writes every run's scene under `<out>/scenes/` and the job list (one
+//! `isph run` / `openfoam_cases run` line a run, for GNU parallel or a SLURM array) and runs
+//! nothing; `--gather DIR` builds the report from the finished runs under DIR (give the same
+//! options, `--dx`, `--cell` and `--vof`), a run that did not finish a failed cell.
+//!
 //! Layout: `isph/dx<mm>/<label>/`, `vof/cell<mm>/<label>/` (labels made file-safe),
 //! `budget.csv`, `budget.md`.
 
@@ -58,7 +63,17 @@ pub struct Options {
     /// Output directory [default: runs/budget/<scene name>].
     pub out: Option<PathBuf>,
     pub data: PathBuf,
+    /// Run here, write the job list (`--plan`), or read finished runs (`--gather`).
+    pub mode: crate::jobs::Mode,
     pub quiet: bool,
+}
+
+/// What `run` did: the report written, or the job list of a plan.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    Report(report::Written),
+    /// The job list's file and its lines.
+    Plan(PathBuf, Vec<String>),
 }
 
 /// One edit of an option.
@@ -410,9 +425,16 @@ fn say(quiet: bool, msg: &str) {
     }
 }
 
-/// Runs the study and writes `budget.csv` and `budget.md`.
-pub fn run(opts: &Options) -> Result<report::Written, CompareError> {
+/// Runs the study (or writes its job list, or reads its finished runs) and writes `budget.csv`
+/// and `budget.md`.
+pub fn run(opts: &Options) -> Result<Outcome, CompareError> {
     let p = prepare(opts)?;
+    match &opts.mode {
+        crate::jobs::Mode::Plan(file) => return plan(opts, &p, file),
+        // a run that did not finish is a failed cell, with the reason `RunResult::read` gives
+        crate::jobs::Mode::Gather(_) => return report::write(opts, &p, &analyse(&p, &[])).map(Outcome::Report),
+        crate::jobs::Mode::Run => {}
+    }
     let label = |r: &Run| r.option.map_or("base".to_string(), |k| p.options[k].label.clone());
     say(
         opts.quiet,
@@ -441,7 +463,46 @@ pub fn run(opts: &Options) -> Result<report::Written, CompareError> {
         }
     }
     let cells = analyse(&p, &failed);
-    report::write(opts, &p, &cells)
+    report::write(opts, &p, &cells).map(Outcome::Report)
+}
+
+/// Writes every run's scene file under `<out>/scenes/` and the job list, one command a line
+/// (the VOF runs' scenes carry their level as vof.cell_m); runs nothing.
+fn plan(opts: &Options, p: &Prepared, file: &Path) -> Result<Outcome, CompareError> {
+    let mut lines = Vec::new();
+    for (solver, runs) in [("isph", &p.isph), ("vof", &p.vof)] {
+        for r in runs.iter().filter(|r| !r.committed) {
+            let label = r.option.map_or("base".to_string(), |k| dir_name(&p.options[k].label));
+            let prefix = if solver == "isph" { "dx" } else { "cell" };
+            let path = p
+                .out
+                .join("scenes")
+                .join(format!("{solver}_{}_{label}.toml", level_dir(prefix, r.level_m)));
+            let mut scene = r.scene.clone();
+            if let (Some(v), "vof") = (scene.vof.as_mut(), solver) {
+                v.cell_m = r.level_m;
+            }
+            crate::jobs::write_scene(&scene, &path)?;
+            lines.push(if solver == "isph" {
+                format!(
+                    "{} run {} --out {} --quiet",
+                    crate::jobs::isph_command(),
+                    crate::jobs::shell_path(&path),
+                    crate::jobs::shell_path(&r.dir)
+                )
+            } else {
+                format!(
+                    "{} run {} --out {} --np {}",
+                    crate::jobs::openfoam_cases_command(),
+                    crate::jobs::shell_path(&path),
+                    crate::jobs::shell_path(&r.dir),
+                    opts.np
+                )
+            });
+        }
+    }
+    crate::jobs::write_plan(file, &lines)?;
+    Ok(Outcome::Plan(file.to_path_buf(), lines))
 }
 
 /// What one (solver, level, option) cell of the budget holds: the shifts from the base run at
