@@ -209,7 +209,7 @@ enum Command {
         np: usize,
         #[command(flatten)]
         jobs: JobArgs,
-        /// Output directory [default: runs/budget/<scene file name>; with --gather, its DIR].
+        /// Output directory [default: runs/budget/<scene name>; with --gather, its DIR].
         #[arg(long)]
         out: Option<PathBuf>,
         #[arg(long)]
@@ -527,14 +527,8 @@ fn budget(cmd: Command) -> ExitCode {
     else {
         unreachable!("called with Command::Budget")
     };
-    let mode = jobs.mode();
-    let out = match (&out, &mode) {
-        (Some(o), _) => o.clone(),
-        (None, compare::jobs::Mode::Gather(dir)) => dir.clone(),
-        (None, _) => compare::budget::default_out(&scene),
-    };
     let opts = compare::budget::Options {
-        out: Some(out),
+        out,
         scene,
         options,
         dx_m: dx,
@@ -544,7 +538,7 @@ fn budget(cmd: Command) -> ExitCode {
         np,
         jobs: jobs.jobs,
         data: compare::cases::data_dir(data.as_deref()),
-        mode,
+        mode: jobs.mode(),
         quiet,
     };
     match compare::budget::run(&opts) {

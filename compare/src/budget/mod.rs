@@ -60,7 +60,7 @@ pub struct Options {
     pub np: usize,
     /// Concurrent ISPH runs.
     pub jobs: usize,
-    /// Output directory [default: runs/budget/<scene name>].
+    /// Output directory [default: runs/budget/<scene name>; with --gather, its directory].
     pub out: Option<PathBuf>,
     pub data: PathBuf,
     /// Run here, write the job list (`--plan`), or read finished runs (`--gather`).
@@ -206,12 +206,13 @@ pub fn apply(base: &Scene, option: &ModelOption) -> Result<Scene, CompareError> 
     for edit in &option.edits {
         match edit {
             Edit::Set(path, v) => {
-                let (parent, key) = parent_and_key(path, label).unwrap_or(("", ""));
-                if key.is_empty() {
-                    // an array element by its index
-                    *vary::at_for(&mut value, path, &format!("--option {label}:"))? = v.clone();
-                } else {
-                    table_at(&mut value, parent, path, label)?.insert(key.to_string(), v.clone());
+                match parent_and_key(path, label) {
+                    // a field, set or added to its table
+                    Ok((parent, key)) => {
+                        table_at(&mut value, parent, path, label)?.insert(key.to_string(), v.clone());
+                    }
+                    // an array element, set by its index
+                    Err(_) => *vary::at_for(&mut value, path, &format!("--option {label}:"))? = v.clone(),
                 }
             }
             Edit::Remove(path) => {
@@ -322,10 +323,11 @@ pub fn prepare(opts: &Options) -> Result<Prepared, CompareError> {
         }
         options.push(o);
     }
-    let out = opts
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("runs/budget").join(&base.name));
+    let out = match (&opts.out, &opts.mode) {
+        (Some(o), _) => o.clone(),
+        (None, crate::jobs::Mode::Gather(dir)) => dir.clone(),
+        (None, _) => PathBuf::from("runs/budget").join(&base.name),
+    };
     let at_dx = |scene: &Scene, dx: Option<f64>| -> Result<Scene, CompareError> {
         apply_overrides(
             scene.clone(),
@@ -618,15 +620,6 @@ fn analyse(p: &Prepared, failed: &[(PathBuf, String)]) -> Vec<Cell> {
         }
     }
     cells
-}
-
-/// The study's output directory for a scene.
-pub fn default_out(scene: &Path) -> PathBuf {
-    let name = scene
-        .file_stem()
-        .map(|s| s.to_string_lossy().to_string())
-        .unwrap_or_default();
-    PathBuf::from("runs/budget").join(name)
 }
 
 #[cfg(test)]
