@@ -77,6 +77,24 @@ pub const REFRESH_SLACK: usize = 1;
 /// if each had taken those of the step that built it.
 pub const REFRESH_EXCESS: usize = 4;
 
+/// A `KeptHierarchy` as a step saved it (`KeptHierarchy::saved`).
+pub struct SavedHierarchy {
+    hierarchy: Option<std::sync::Weak<crate::amg::Hierarchy>>,
+    rest: KeptHierarchy,
+}
+
+impl SavedHierarchy {
+    /// The kept hierarchy as it was, without the hierarchy itself if the step freed it. A step
+    /// frees it only when it would not use it (`solve_pressure`), so repeating that step from
+    /// the restored state does the same.
+    pub fn restore(self) -> KeptHierarchy {
+        KeptHierarchy {
+            hierarchy: self.hierarchy.and_then(|w| w.upgrade()),
+            ..self.rest
+        }
+    }
+}
+
 /// `KeptHierarchy` as a checkpoint stores it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct KeptHierarchyState {
@@ -117,6 +135,19 @@ impl KeptHierarchy {
             refresh: s.refresh,
             pause: s.pause,
         })
+    }
+
+    /// What a step saves to roll back to: the hierarchy held weakly, so that a step which
+    /// builds a new one can free the old one first (at a million particles the two together
+    /// were 0.3 kB per particle of the peak).
+    pub fn saved(&self) -> SavedHierarchy {
+        SavedHierarchy {
+            hierarchy: self.hierarchy.as_ref().map(Arc::downgrade),
+            rest: KeptHierarchy {
+                hierarchy: None,
+                ..self.clone()
+            },
+        }
     }
 
     /// The kept hierarchy for a matrix whose rows are the particles `particle`, if it may serve.
@@ -282,6 +313,10 @@ pub fn solve_pressure(
         .flatten()
         .and_then(|h| crate::amg::Amg::reuse(&sys.matrix, h));
     let amg_reused = reused.is_some();
+    if !amg_reused {
+        // never used again: this solve's own preconditioner replaces it below
+        kept.hierarchy = None;
+    }
     let pre = match (kind, reused) {
         (_, Some(h)) => Preconditioner::Amg(h),
         (PreconditionerKind::Jacobi, _) => Preconditioner::jacobi(&sys.matrix),
@@ -320,6 +355,9 @@ pub fn solve_pressure(
         // build this matrix's own hierarchy and go on from where the kept one stopped (or from
         // the warm start if that went wrong); the iterations of both solves are reported
         let t2 = std::time::Instant::now();
+        // the kept hierarchy is freed before the new one is built
+        drop(std::mem::replace(&mut pre, Preconditioner::Jacobi(Vec::new())));
+        kept.hierarchy = None;
         pre = fresh_amg(&sys.matrix);
         preconditioner_s += t2.elapsed().as_secs_f64();
         if !x.iter().all(|v| v.is_finite()) {

@@ -189,7 +189,7 @@ struct Overwritten {
     /// Rest density and mass (multi-phase scenes, whose walls take their fluid's).
     rest_density_mass: Option<(Vec<f64>, Vec<f64>)>,
     dry: Vec<bool>,
-    poisson_amg: crate::pressure::KeptHierarchy,
+    poisson_amg: crate::pressure::SavedHierarchy,
 }
 
 impl Overwritten {
@@ -204,7 +204,7 @@ impl Overwritten {
             free_surface: p.free_surface.clone(),
             rest_density_mass: p.is_multiphase().then(|| (p.rest_density.clone(), p.mass.clone())),
             dry: sim.wall.dry.clone(),
-            poisson_amg: sim.poisson_amg.clone(),
+            poisson_amg: sim.poisson_amg.saved(),
         }
     }
 
@@ -221,7 +221,7 @@ impl Overwritten {
             p.mass = m;
         }
         sim.wall.dry = self.dry;
-        sim.poisson_amg = self.poisson_amg;
+        sim.poisson_amg = self.poisson_amg.restore();
     }
 }
 
