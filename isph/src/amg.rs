@@ -20,11 +20,10 @@
 //! (46 at 16k particles, 355 at 1M, docs/convergence.md); a multigrid cycle removes error at
 //! every scale, so its iteration count stays nearly flat in N.
 
-use crate::sparse::{self, spmv, RowChunk};
+use crate::sparse::{self, spmv, Csr, RowChunk};
 use nalgebra::{DMatrix, DVector};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use sprs::CsMat;
 use std::sync::Arc;
 
 /// Rows per Gauss-Seidel block (and per parallel chunk of the prolongator build).
@@ -40,9 +39,9 @@ const MIN_REDUCTION: f64 = 0.8;
 /// The transfer between a level and the next coarser one.
 struct Level {
     /// Prolongator n x n_c.
-    p: CsMat<f64>,
+    p: Csr,
     /// Restriction P^T, n_c x n.
-    r: CsMat<f64>,
+    r: Csr,
 }
 
 /// Everything of a smoothed-aggregation set-up but the finest operator and its diagonal: the
@@ -52,7 +51,7 @@ struct Level {
 pub struct Hierarchy {
     levels: Vec<Level>,
     /// Galerkin operators of levels 1, 2, ... (level 0 is A).
-    coarse_ops: Vec<CsMat<f64>>,
+    coarse_ops: Vec<Csr>,
     /// Inverse diagonals of `coarse_ops`.
     coarse_inv_diag: Vec<Vec<f64>>,
     /// Rows of the finest matrix it was built for.
@@ -102,19 +101,23 @@ pub struct CsrState {
 }
 
 impl CsrState {
-    fn of(m: &CsMat<f64>) -> Self {
+    fn of(m: &Csr) -> Self {
         Self {
             rows: m.rows(),
             cols: m.cols(),
-            indptr: m.indptr().raw_storage().to_vec(),
-            indices: m.indices().iter().map(|&j| j as u32).collect(),
+            indptr: m.indptr().raw_storage().iter().map(|&k| k as usize).collect(),
+            indices: m.indices().to_vec(),
             data: m.data().to_vec(),
         }
     }
 
-    fn matrix(&self) -> Option<CsMat<f64>> {
-        let indices = self.indices.iter().map(|&j| j as usize).collect();
-        CsMat::try_new((self.rows, self.cols), self.indptr.clone(), indices, self.data.clone()).ok()
+    fn matrix(&self) -> Option<Csr> {
+        let indptr = self
+            .indptr
+            .iter()
+            .map(|&k| u32::try_from(k).ok())
+            .collect::<Option<Vec<u32>>>()?;
+        Csr::try_new((self.rows, self.cols), indptr, self.indices.clone(), self.data.clone()).ok()
     }
 }
 
@@ -129,9 +132,9 @@ pub struct HierarchyState {
 
 impl Hierarchy {
     /// Builds the hierarchy below A (whose inverse diagonal is `inv_diag`).
-    fn build(fine: &CsMat<f64>, inv_diag: &[f64]) -> Option<Self> {
+    fn build(fine: &Csr, inv_diag: &[f64]) -> Option<Self> {
         let mut levels = Vec::new();
-        let mut coarse_ops: Vec<CsMat<f64>> = Vec::new();
+        let mut coarse_ops: Vec<Csr> = Vec::new();
         let mut coarse_inv_diag: Vec<Vec<f64>> = Vec::new();
         loop {
             let a = coarse_ops.last().unwrap_or(fine);
@@ -152,7 +155,7 @@ impl Hierarchy {
                 });
             };
             let p = smoothed_prolongator(a, d, &agg, n_agg);
-            let r: CsMat<f64> = p.transpose_view().to_csr();
+            let r: Csr = p.transpose_view().to_csr();
             let ac = &r * &(a * &p);
             coarse_inv_diag.push(inverse_diagonal(&ac)?);
             levels.push(Level { p, r });
@@ -195,7 +198,7 @@ impl Hierarchy {
             }
             n = p.cols();
             coarse_inv_diag.push(inverse_diagonal(&ac)?);
-            let r: CsMat<f64> = p.transpose_view().to_csr();
+            let r: Csr = p.transpose_view().to_csr();
             levels.push(Level { p, r });
             coarse_ops.push(ac);
         }
@@ -212,7 +215,7 @@ impl Hierarchy {
 
 impl Amg {
     /// Builds the hierarchy of A; None when a row has a zero or non-finite diagonal.
-    pub fn new(fine: &CsMat<f64>) -> Option<Self> {
+    pub fn new(fine: &Csr) -> Option<Self> {
         let inv_diag = inverse_diagonal(fine)?;
         let hierarchy = Arc::new(Hierarchy::build(fine, &inv_diag)?);
         Some(Self { inv_diag, hierarchy })
@@ -223,7 +226,7 @@ impl Amg {
     /// below. The cycle stays symmetric for a symmetric A, so CG may use it; it is a weaker
     /// approximation of A^-1 the more A has changed. None when A's size differs from the one
     /// the hierarchy was built for, when it has no coarse level, or when A has a zero diagonal.
-    pub fn reuse(fine: &CsMat<f64>, hierarchy: &Arc<Hierarchy>) -> Option<Self> {
+    pub fn reuse(fine: &Csr, hierarchy: &Arc<Hierarchy>) -> Option<Self> {
         if fine.rows() != hierarchy.fine_unknowns || hierarchy.levels.is_empty() {
             return None;
         }
@@ -250,12 +253,12 @@ impl Amg {
 
     /// z = one V(1,1)-cycle for the matrix A of this preconditioner, applied to r, from a zero
     /// initial guess.
-    pub fn apply(&self, a: &CsMat<f64>, r: &[f64], z: &mut [f64]) {
+    pub fn apply(&self, a: &Csr, r: &[f64], z: &mut [f64]) {
         z.iter_mut().for_each(|v| *v = 0.0);
         self.cycle(0, a, &self.inv_diag, r, z);
     }
 
-    fn cycle(&self, l: usize, a: &CsMat<f64>, inv_diag: &[f64], b: &[f64], x: &mut [f64]) {
+    fn cycle(&self, l: usize, a: &Csr, inv_diag: &[f64], b: &[f64], x: &mut [f64]) {
         let h = &*self.hierarchy;
         let Some(lev) = h.levels.get(l) else {
             h.coarsest.solve(a, b, x);
@@ -278,7 +281,7 @@ impl Amg {
 }
 
 impl Coarsest {
-    fn new(a: &CsMat<f64>, inv_diag: Vec<f64>) -> Self {
+    fn new(a: &Csr, inv_diag: Vec<f64>) -> Self {
         let n = a.rows();
         let lu = (n <= COARSEST_MAX * 4).then(|| {
             let mut d = DMatrix::<f64>::zeros(n, n);
@@ -296,7 +299,7 @@ impl Coarsest {
         }
     }
 
-    fn solve(&self, a: &CsMat<f64>, b: &[f64], x: &mut [f64]) {
+    fn solve(&self, a: &Csr, b: &[f64], x: &mut [f64]) {
         if let Some(sol) = self.lu.as_ref().and_then(|lu| lu.solve(&DVector::from_column_slice(b))) {
             if sol.iter().all(|v| v.is_finite()) {
                 x.copy_from_slice(sol.as_slice());
@@ -311,7 +314,7 @@ impl Coarsest {
     }
 }
 
-fn inverse_diagonal(a: &CsMat<f64>) -> Option<Vec<f64>> {
+fn inverse_diagonal(a: &Csr) -> Option<Vec<f64>> {
     a.outer_iterator()
         .enumerate()
         .map(|(i, row)| {
@@ -323,7 +326,7 @@ fn inverse_diagonal(a: &CsMat<f64>) -> Option<Vec<f64>> {
 
 /// One sweep of Gauss-Seidel inside each block of `BLOCK` rows, with the values of the other
 /// blocks from before the sweep; rows in reverse order when `backward`.
-fn hybrid_gauss_seidel(a: &CsMat<f64>, inv_diag: &[f64], b: &[f64], x: &mut [f64], backward: bool) {
+fn hybrid_gauss_seidel(a: &Csr, inv_diag: &[f64], b: &[f64], x: &mut [f64], backward: bool) {
     let ip = a.indptr();
     let ip = ip.raw_storage();
     let (idx, val) = (a.indices(), a.data());
@@ -331,9 +334,9 @@ fn hybrid_gauss_seidel(a: &CsMat<f64>, inv_diag: &[f64], b: &[f64], x: &mut [f64
         // one block: plain Gauss-Seidel (the same operations as the blocked sweep)
         let mut row = |i: usize| {
             let mut s = b[i];
-            let (lo, hi) = (ip[i], ip[i + 1]);
+            let (lo, hi) = (ip[i] as usize, ip[i + 1] as usize);
             for (v, &j) in val[lo..hi].iter().zip(&idx[lo..hi]) {
-                s -= v * x[j];
+                s -= v * x[j as usize];
             }
             x[i] += s * inv_diag[i];
         };
@@ -351,9 +354,10 @@ fn hybrid_gauss_seidel(a: &CsMat<f64>, inv_diag: &[f64], b: &[f64], x: &mut [f64
         let mut row = |k: usize| {
             let i = start + k;
             let mut s = b[i];
-            let (lo, hi) = (ip[i], ip[i + 1]);
+            let (lo, hi) = (ip[i] as usize, ip[i + 1] as usize);
             for (v, &j) in val[lo..hi].iter().zip(&idx[lo..hi]) {
                 // j in this block (one unsigned comparison): its value of this sweep
+                let j = j as usize;
                 let local = j.wrapping_sub(start);
                 let xj = if local < len { xs[local] } else { old[j] };
                 s -= v * xj;
@@ -371,7 +375,7 @@ fn hybrid_gauss_seidel(a: &CsMat<f64>, inv_diag: &[f64], b: &[f64], x: &mut [f64
 
 /// Vaněk's aggregation of the strong-connection graph: the aggregate of each row and the number
 /// of aggregates. Every row gets an aggregate (a row without strong neighbours is its own).
-fn aggregate(a: &CsMat<f64>, theta: f64) -> (Vec<u32>, usize) {
+fn aggregate(a: &Csr, theta: f64) -> (Vec<u32>, usize) {
     const NONE: u32 = u32::MAX;
     let n = a.rows();
     // strong neighbours of each row, with |a_ij|
@@ -435,7 +439,7 @@ fn aggregate(a: &CsMat<f64>, theta: f64) -> (Vec<u32>, usize) {
 }
 
 /// P = (I - omega D^-1 A) P0 with omega = 4 / (3 rho), rho >= rho(D^-1 A) by Gershgorin.
-fn smoothed_prolongator(a: &CsMat<f64>, inv_diag: &[f64], agg: &[u32], n_agg: usize) -> CsMat<f64> {
+fn smoothed_prolongator(a: &Csr, inv_diag: &[f64], agg: &[u32], n_agg: usize) -> Csr {
     let n = a.rows();
     let rho = (0..n)
         .into_par_iter()
@@ -471,13 +475,13 @@ fn smoothed_prolongator(a: &CsMat<f64>, inv_diag: &[f64], agg: &[u32], n_agg: us
 mod tests {
     use super::*;
     use crate::krylov::{bicgstab, cg, Preconditioner};
-    use sprs::TriMat;
+    use sprs::TriMatI;
 
     /// 5-point Laplacian on an m x m grid with Dirichlet walls, plus an optional skew
     /// (convection-like) part that makes it non-symmetric.
-    fn laplacian_2d(m: usize, skew: f64) -> CsMat<f64> {
+    fn laplacian_2d(m: usize, skew: f64) -> Csr {
         let n = m * m;
-        let mut t = TriMat::new((n, n));
+        let mut t = TriMatI::<f64, u32>::new((n, n));
         for i in 0..m {
             for j in 0..m {
                 let k = i * m + j;

@@ -5,9 +5,8 @@
 //! Reductions are summed over fixed chunks in a fixed order, so that results are bit-identical
 //! for any number of threads.
 
-use crate::sparse::{fill, spmv, spmv_pair, PARALLEL_MIN};
+use crate::sparse::{fill, spmv, spmv_pair, Csr, PARALLEL_MIN};
 use rayon::prelude::*;
-use sprs::CsMat;
 
 const CHUNK: usize = 4096;
 
@@ -44,7 +43,7 @@ pub enum Preconditioner {
 }
 
 impl Preconditioner {
-    pub fn jacobi(a: &CsMat<f64>) -> Self {
+    pub fn jacobi(a: &Csr) -> Self {
         let inv = a
             .outer_iterator()
             .enumerate()
@@ -61,7 +60,7 @@ impl Preconditioner {
     }
 
     /// z = M^-1 r for the matrix `a` the preconditioner was built from.
-    pub fn apply(&self, a: &CsMat<f64>, r: &[f64], z: &mut [f64]) {
+    pub fn apply(&self, a: &Csr, r: &[f64], z: &mut [f64]) {
         match self {
             Preconditioner::Jacobi(inv) => fill(z, |k, _| r[k] * inv[k]),
             Preconditioner::Ilu0(f) => f.solve(r, z),
@@ -70,7 +69,7 @@ impl Preconditioner {
     }
 
     /// `apply` to two vectors; ILU(0) reads its factor once for both.
-    fn apply_pair(&self, a: &CsMat<f64>, r: [&[f64]; 2], z: [&mut [f64]; 2]) {
+    fn apply_pair(&self, a: &Csr, r: [&[f64]; 2], z: [&mut [f64]; 2]) {
         match self {
             Preconditioner::Ilu0(f) => f.solve_pair(r, z),
             _ => {
@@ -85,29 +84,29 @@ impl Preconditioner {
 /// Incomplete LU factorisation with the sparsity of A (rows with sorted column indices).
 pub struct Ilu0 {
     ip: Vec<usize>,
-    idx: Vec<usize>,
+    idx: Vec<u32>,
     val: Vec<f64>,
     diag: Vec<usize>,
 }
 
 impl Ilu0 {
     /// Factorises A; returns None if a pivot vanishes.
-    pub fn new(a: &CsMat<f64>) -> Option<Self> {
+    pub fn new(a: &Csr) -> Option<Self> {
         let n = a.rows();
-        let ip: Vec<usize> = a.indptr().raw_storage().to_vec();
-        let idx: Vec<usize> = a.indices().to_vec();
+        let ip: Vec<usize> = a.indptr().raw_storage().iter().map(|&k| k as usize).collect();
+        let idx: Vec<u32> = a.indices().to_vec();
         let mut val: Vec<f64> = a.data().to_vec();
         let mut diag = vec![usize::MAX; n];
         for (i, d) in diag.iter_mut().enumerate() {
-            *d = ip[i] + idx[ip[i]..ip[i + 1]].iter().position(|&c| c == i)?;
+            *d = ip[i] + idx[ip[i]..ip[i + 1]].iter().position(|&c| c as usize == i)?;
         }
         let mut pos = vec![usize::MAX; n];
         for i in 0..n {
             for p in ip[i]..ip[i + 1] {
-                pos[idx[p]] = p;
+                pos[idx[p] as usize] = p;
             }
             for p in ip[i]..diag[i] {
-                let k = idx[p];
+                let k = idx[p] as usize;
                 let piv = val[diag[k]];
                 if piv == 0.0 {
                     return None;
@@ -115,14 +114,14 @@ impl Ilu0 {
                 let lik = val[p] / piv;
                 val[p] = lik;
                 for q in diag[k] + 1..ip[k + 1] {
-                    let jp = pos[idx[q]];
+                    let jp = pos[idx[q] as usize];
                     if jp != usize::MAX {
                         val[jp] -= lik * val[q];
                     }
                 }
             }
             for p in ip[i]..ip[i + 1] {
-                pos[idx[p]] = usize::MAX;
+                pos[idx[p] as usize] = usize::MAX;
             }
             if val[diag[i]] == 0.0 || !val[diag[i]].is_finite() {
                 return None;
@@ -141,7 +140,10 @@ impl Ilu0 {
             let (a, b) = val[lo..d]
                 .iter()
                 .zip(&idx[lo..d])
-                .fold((r[0][i], r[1][i]), |(s0, s1), (v, &c)| (s0 - v * z0[c], s1 - v * z1[c]));
+                .fold((r[0][i], r[1][i]), |(s0, s1), (v, &c)| {
+                    let c = c as usize;
+                    (s0 - v * z0[c], s1 - v * z1[c])
+                });
             (z0[i], z1[i]) = (a, b);
         }
         for i in (0..n).rev() {
@@ -149,7 +151,10 @@ impl Ilu0 {
             let (a, b) = val[d + 1..hi]
                 .iter()
                 .zip(&idx[d + 1..hi])
-                .fold((z0[i], z1[i]), |(s0, s1), (v, &c)| (s0 - v * z0[c], s1 - v * z1[c]));
+                .fold((z0[i], z1[i]), |(s0, s1), (v, &c)| {
+                    let c = c as usize;
+                    (s0 - v * z0[c], s1 - v * z1[c])
+                });
             (z0[i], z1[i]) = (a / val[d], b / val[d]);
         }
     }
@@ -160,14 +165,17 @@ impl Ilu0 {
         // loops over each row's slices (no bounds check on the factor), sums in storage order
         for i in 0..n {
             let (lo, d) = (ip[i], diag[i]);
-            z[i] = val[lo..d].iter().zip(&idx[lo..d]).fold(r[i], |s, (v, &c)| s - v * z[c]);
+            z[i] = val[lo..d]
+                .iter()
+                .zip(&idx[lo..d])
+                .fold(r[i], |s, (v, &c)| s - v * z[c as usize]);
         }
         for i in (0..n).rev() {
             let (d, hi) = (diag[i], ip[i + 1]);
             let s = val[d + 1..hi]
                 .iter()
                 .zip(&idx[d + 1..hi])
-                .fold(z[i], |s, (v, &c)| s - v * z[c]);
+                .fold(z[i], |s, (v, &c)| s - v * z[c as usize]);
             z[i] = s / val[d];
         }
     }
@@ -179,7 +187,7 @@ fn axpy_into(out: &mut [f64], a: &[f64], s: f64, b: &[f64]) {
 
 /// The initial residual r = b - A x, ||b|| and ||r|| / ||b||, or the finished report when b = 0
 /// or the warm start already meets the tolerance.
-fn start(a: &CsMat<f64>, b: &[f64], x: &mut [f64], tol: f64) -> Result<(Vec<f64>, f64, f64), SolveReport> {
+fn start(a: &Csr, b: &[f64], x: &mut [f64], tol: f64) -> Result<(Vec<f64>, f64, f64), SolveReport> {
     let bn = norm(b);
     if bn == 0.0 {
         x.iter_mut().for_each(|v| *v = 0.0);
@@ -205,7 +213,7 @@ fn start(a: &CsMat<f64>, b: &[f64], x: &mut [f64], tol: f64) -> Result<(Vec<f64>
 
 /// Preconditioned conjugate gradients for symmetric positive-definite A. `x` holds the initial
 /// guess (warm start) and receives the solution.
-pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64, max_iter: usize) -> SolveReport {
+pub fn cg(a: &Csr, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64, max_iter: usize) -> SolveReport {
     cg_systems(a, vec![(b, x)], m, tol, max_iter)[0]
 }
 
@@ -214,7 +222,7 @@ pub fn cg(a: &CsMat<f64>, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64
 /// are those of two `cg` calls to the bit, but while both iterate, the matrix products and the
 /// ILU(0) sweeps read A and the factor once for the pair.
 pub fn cg_pair(
-    a: &CsMat<f64>,
+    a: &Csr,
     b: [&[f64]; 2],
     x: [&mut [f64]; 2],
     m: &Preconditioner,
@@ -243,7 +251,7 @@ struct CgState<'a> {
 /// While two systems iterate, their products with A and M go through `spmv_pair` and
 /// `apply_pair`, which give the same bits as one product at a time.
 fn cg_systems(
-    a: &CsMat<f64>,
+    a: &Csr,
     systems: Vec<(&[f64], &mut [f64])>,
     m: &Preconditioner,
     tol: f64,
@@ -337,14 +345,7 @@ fn cg_systems(
 }
 
 /// Right-preconditioned BiCGSTAB for a general square A, warm-started from `x`.
-pub fn bicgstab(
-    a: &CsMat<f64>,
-    b: &[f64],
-    x: &mut [f64],
-    m: &Preconditioner,
-    tol: f64,
-    max_iter: usize,
-) -> SolveReport {
+pub fn bicgstab(a: &Csr, b: &[f64], x: &mut [f64], m: &Preconditioner, tol: f64, max_iter: usize) -> SolveReport {
     let n = b.len();
     let (mut r, bn, mut rel) = match start(a, b, x, tol) {
         Ok(v) => v,
@@ -423,11 +424,11 @@ pub fn bicgstab(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use sprs::TriMat;
+    use sprs::TriMatI;
 
     /// 1-D Laplacian with Dirichlet ends, plus an optional skew part to make it non-symmetric.
-    fn laplacian(n: usize, skew: f64) -> CsMat<f64> {
-        let mut t = TriMat::new((n, n));
+    fn laplacian(n: usize, skew: f64) -> Csr {
+        let mut t = TriMatI::<f64, u32>::new((n, n));
         for i in 0..n {
             t.add_triplet(i, i, 2.0);
             if i > 0 {

@@ -3,7 +3,12 @@
 //! in order, so the matrix is the same for any number of threads.
 
 use rayon::prelude::*;
-use sprs::CsMat;
+
+/// A CSR matrix with 4-byte row pointers and column indices: the Poisson and viscous systems
+/// and the AMG levels. At a million particles an 8-byte index was a third of each matrix and of
+/// the memory the solves stream (the scene check allows 6e6 particles, about 2e8 entries, below
+/// u32::MAX).
+pub type Csr = sprs::CsMatI<f64, u32>;
 
 /// Below this length vector operations run on one thread: waking the pool costs more than the
 /// work (measured: 1.1 ms against 0.3 ms per BiCGSTAB iteration at 4k unknowns on 2 cores).
@@ -16,7 +21,7 @@ pub const PARALLEL_MIN: usize = 8_192;
 #[derive(Debug, Default)]
 pub struct RowChunk {
     counts: Vec<usize>,
-    cols: Vec<usize>,
+    cols: Vec<u32>,
     vals: Vec<f64>,
 }
 
@@ -35,6 +40,7 @@ impl RowChunk {
         entries.sort_unstable_by_key(|e| e.0);
         let before = self.cols.len();
         for &(col, v) in entries.iter() {
+            let col = u32::try_from(col).expect("column index below u32::MAX");
             if self.cols.len() > before && *self.cols.last().unwrap() == col {
                 *self.vals.last_mut().unwrap() += v;
             } else {
@@ -47,18 +53,22 @@ impl RowChunk {
 }
 
 /// Joins chunks, in order, into an n_rows x n_cols CSR matrix.
-pub fn join(n_cols: usize, chunks: Vec<RowChunk>) -> CsMat<f64> {
+pub fn join(n_cols: usize, chunks: Vec<RowChunk>) -> Csr {
     let n_rows: usize = chunks.iter().map(|c| c.counts.len()).sum();
-    let mut indptr = Vec::with_capacity(n_rows + 1);
+    let mut indptr: Vec<u32> = Vec::with_capacity(n_rows + 1);
     indptr.push(0);
     for c in &chunks {
-        for k in &c.counts {
-            indptr.push(indptr.last().unwrap() + k);
+        for &k in &c.counts {
+            indptr.push(indptr.last().unwrap() + k as u32);
         }
     }
+    assert!(
+        u32::try_from(chunks.iter().map(|c| c.cols.len()).sum::<usize>()).is_ok(),
+        "entries below u32::MAX"
+    );
     let indices = concat(&chunks.iter().map(|c| c.cols.as_slice()).collect::<Vec<_>>());
     let data = concat(&chunks.iter().map(|c| c.vals.as_slice()).collect::<Vec<_>>());
-    CsMat::new((n_rows, n_cols), indptr, indices, data)
+    Csr::new((n_rows, n_cols), indptr, indices, data)
 }
 
 /// The slices `parts` concatenated in order, copied in parallel: the join of arrays that chunks
@@ -96,33 +106,36 @@ pub fn fill(out: &mut [f64], f: impl Fn(usize, f64) -> f64 + Sync) {
 }
 
 /// y = A x.
-pub fn spmv(a: &CsMat<f64>, x: &[f64], y: &mut [f64]) {
+pub fn spmv(a: &Csr, x: &[f64], y: &mut [f64]) {
     let indptr = a.indptr();
     let ip = indptr.raw_storage();
     let idx = a.indices();
     let val = a.data();
     fill(y, |r, _| {
-        let (lo, hi) = (ip[r], ip[r + 1]);
+        let (lo, hi) = (ip[r] as usize, ip[r + 1] as usize);
         // over the row's slices: no bounds check on the matrix arrays; the sum in storage order
         val[lo..hi]
             .iter()
             .zip(&idx[lo..hi])
-            .fold(0.0, |s, (v, &c)| s + v * x[c])
+            .fold(0.0, |s, (v, &c)| s + v * x[c as usize])
     });
 }
 
 /// y0 = A x0 and y1 = A x1 in one pass over A: each the same sums as `spmv`, to the bit.
-pub fn spmv_pair(a: &CsMat<f64>, x: [&[f64]; 2], y: [&mut [f64]; 2]) {
+pub fn spmv_pair(a: &Csr, x: [&[f64]; 2], y: [&mut [f64]; 2]) {
     let indptr = a.indptr();
     let ip = indptr.raw_storage();
     let (idx, val) = (a.indices(), a.data());
     let [x0, x1] = x;
     let row = |r: usize| {
-        let (lo, hi) = (ip[r], ip[r + 1]);
+        let (lo, hi) = (ip[r] as usize, ip[r + 1] as usize);
         val[lo..hi]
             .iter()
             .zip(&idx[lo..hi])
-            .fold((0.0, 0.0), |(s0, s1), (v, &c)| (s0 + v * x0[c], s1 + v * x1[c]))
+            .fold((0.0, 0.0), |(s0, s1), (v, &c)| {
+                let c = c as usize;
+                (s0 + v * x0[c], s1 + v * x1[c])
+            })
     };
     let [y0, y1] = y;
     if y0.len() < PARALLEL_MIN {

@@ -304,7 +304,7 @@ pub fn solve_pressure(
     let warm: Vec<f64> = sys.particle.iter().map(|&i| p.pressure[i as usize]).collect();
     let mut x = warm.clone();
     let kind = settings.preconditioner.resolve(sys.particle.len());
-    let fresh_amg = |m: &sprs::CsMat<f64>| match crate::amg::Amg::new(m) {
+    let fresh_amg = |m: &crate::sparse::Csr| match crate::amg::Amg::new(m) {
         Some(h) => Preconditioner::Amg(h),
         None => Preconditioner::jacobi(m),
     };

@@ -16,7 +16,6 @@ use crate::neighbours::Neighbours;
 use crate::particles::Particles;
 use crate::sparse::{self, RowChunk};
 use rayon::prelude::*;
-use sprs::CsMat;
 
 const CHUNK: usize = 256;
 
@@ -31,7 +30,7 @@ const AIR_FACTOR: f64 = 2.0;
 
 /// The assembled system A P = b over the unknown particles.
 pub struct PoissonSystem {
-    pub matrix: CsMat<f64>,
+    pub matrix: sparse::Csr,
     pub rhs: Vec<f64>,
     /// Particle index of each row.
     pub particle: Vec<u32>,

@@ -19,13 +19,12 @@ use crate::neighbours::Neighbours;
 use crate::particles::Particles;
 use crate::sparse::{self, RowChunk};
 use rayon::prelude::*;
-use sprs::CsMat;
 
 const CHUNK: usize = 512;
 
 /// The assembled system for the fluid particles: matrix and the two right-hand sides.
 pub struct ViscousSystem {
-    pub matrix: CsMat<f64>,
+    pub matrix: sparse::Csr,
     pub rhs_x: Vec<f64>,
     pub rhs_y: Vec<f64>,
 }
