@@ -249,10 +249,10 @@ impl Grid {
 /// are fluid: every pair closer than the kernel's support.
 ///
 /// One pass over fixed chunks of particles: each chunk scans its particles' cell blocks
-/// into buffers of its own (positions in cell order as separate x and y arrays, so a row of
-/// the block is one contiguous run of each), evaluates the kernel over its accepted pairs in a
-/// second, branch-light loop, and the chunks are joined in order, so the lists are identical
-/// for any number of threads. (Measured 2026-12-17 on the K-O dam break at 0.3 s, 5,702
+/// into a buffer of neighbour indices of its own (positions in cell order as separate x and y
+/// arrays, so a row of the block is one contiguous run of each); the chunks are joined in
+/// order, so the lists are identical for any number of threads, and a second, branch-free pass
+/// over the joined rows writes r_ij and the kernel (`pair_data`). (Measured 2026-12-17 on the K-O dam break at 0.3 s, 5,702
 /// particles, 1 thread: 3.8 ms a build with a counting pass, a zero-filled output and a filling
 /// pass; the numbers after this version are in docs/validation.md.)
 pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<PeriodicX>) -> Neighbours {
@@ -270,7 +270,7 @@ pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<Per
     };
     let chunks: Vec<ChunkLists> = (0..n.div_ceil(CHUNK))
         .into_par_iter()
-        .map(|c| search.chunk(c * CHUNK..((c + 1) * CHUNK).min(n), kernel))
+        .map(|c| search.chunk(c * CHUNK..((c + 1) * CHUNK).min(n)))
         .collect();
     let mut start = Vec::with_capacity(n + 1);
     start.push(0);
@@ -281,29 +281,115 @@ pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<Per
     }
     // joined in parallel (crate::sparse::concat)
     let j = crate::sparse::concat(&chunks.iter().map(|c| c.j.as_slice()).collect::<Vec<_>>());
-    let rij = crate::sparse::concat(&chunks.iter().map(|c| c.rij.as_slice()).collect::<Vec<_>>());
-    let w = crate::sparse::concat(&chunks.iter().map(|c| c.w.as_slice()).collect::<Vec<_>>());
-    let f = crate::sparse::concat(&chunks.iter().map(|c| c.f.as_slice()).collect::<Vec<_>>());
+    drop(chunks);
+    let (rij, w, f) = pair_data(pos, &start, &j, periodic, kernel);
     Neighbours { start, j, rij, w, f }
+}
+
+/// r_ij (the minimum image when periodic: the same operations as the scan's, so the same bits),
+/// W_ij and (dW/dr)/r of every pair, written straight into the joined lists by chunks of rows in
+/// parallel. The chunks keep only j: the pair data is 32 of a pair's 36 bytes, and holding it
+/// twice, in the chunk buffers and in the joined lists, was the peak memory of a step at a
+/// million particles (heaptrack, `isph bench --sizes 1000000`: 1.96 GB live, 1.44 GB of it the
+/// lists and their chunks).
+fn pair_data(
+    pos: &[Vec2],
+    start: &[usize],
+    j: &[u32],
+    periodic: Option<PeriodicX>,
+    kernel: &Kernel,
+) -> (Vec<Vec2>, Vec<f64>, Vec<f64>) {
+    let total = j.len();
+    let (mut rij, mut w, mut f) = (
+        Vec::with_capacity(total),
+        Vec::with_capacity(total),
+        Vec::with_capacity(total),
+    );
+    let mut pieces: Vec<Piece> = Vec::new();
+    let (mut rest_r, mut rest_w, mut rest_f) = (
+        &mut rij.spare_capacity_mut()[..total],
+        &mut w.spare_capacity_mut()[..total],
+        &mut f.spare_capacity_mut()[..total],
+    );
+    let rows = start.len() - 1;
+    for c in 0..rows.div_ceil(CHUNK) {
+        let range = c * CHUNK..((c + 1) * CHUNK).min(rows);
+        let len = start[range.end] - start[range.start];
+        let (r, tr) = rest_r.split_at_mut(len);
+        let (wq, tw) = rest_w.split_at_mut(len);
+        let (fq, tf) = rest_f.split_at_mut(len);
+        pieces.push((range, r, wq, fq));
+        (rest_r, rest_w, rest_f) = (tr, tw, tf);
+    }
+    let lists = Rows { pos, start, j, kernel };
+    match periodic {
+        None => lists.write(pieces, |d| d),
+        Some(p) => lists.write(pieces, |mut d: Vec2| {
+            d.x = p.image(d.x);
+            d
+        }),
+    }
+    // SAFETY: the pieces tile [..total] of each array (split off one after another, their
+    // lengths start[end] - start[begin] of consecutive row ranges summing to start[rows] =
+    // total), and every pair of every row of a piece was written above
+    unsafe {
+        rij.set_len(total);
+        w.set_len(total);
+        f.set_len(total);
+    }
+    (rij, w, f)
+}
+
+/// What `pair_data` reads.
+struct Rows<'a> {
+    pos: &'a [Vec2],
+    start: &'a [usize],
+    j: &'a [u32],
+    kernel: &'a Kernel,
+}
+
+/// Rows of a chunk and its slices of r_ij, W_ij and (dW/dr)/r, to be written.
+type Piece<'a> = (
+    std::ops::Range<usize>,
+    &'a mut [std::mem::MaybeUninit<Vec2>],
+    &'a mut [std::mem::MaybeUninit<f64>],
+    &'a mut [std::mem::MaybeUninit<f64>],
+);
+
+impl Rows<'_> {
+    /// Writes every pair of every piece's rows, pieces in parallel.
+    fn write(&self, pieces: Vec<Piece>, image: impl Fn(Vec2) -> Vec2 + Sync) {
+        pieces.into_par_iter().for_each(|(range, r, wq, fq)| {
+            let mut k = 0;
+            for i in range {
+                let pi = self.pos[i];
+                for &jq in &self.j[self.start[i]..self.start[i + 1]] {
+                    let d = image(pi - self.pos[jq as usize]);
+                    let (wv, fv) = self.kernel.w_and_dw_over_r(d.norm());
+                    r[k].write(d);
+                    wq[k].write(wv);
+                    fq[k].write(fv);
+                    k += 1;
+                }
+            }
+            debug_assert_eq!(k, r.len());
+        });
+    }
 }
 
 /// One row's candidates, reused from row to row.
 #[derive(Default)]
 struct Scratch {
     j: Vec<u32>,
-    d: Vec<Vec2>,
     /// The candidates of a periodic row narrower than the block, in particle order.
     by_index: Vec<usize>,
 }
 
-/// The lists of one chunk of rows.
+/// The lists of one chunk of rows (the pair data is computed after the join, `pair_data`).
 #[derive(Default)]
 struct ChunkLists {
     len: Vec<u32>,
     j: Vec<u32>,
-    rij: Vec<Vec2>,
-    w: Vec<f64>,
-    f: Vec<f64>,
 }
 
 /// The cell grid and what a particle's scan of it needs.
@@ -320,12 +406,10 @@ struct Search<'a> {
 
 impl Search<'_> {
     /// The rows `range`: pairs in list order (cell by cell, within a cell in particle order).
-    fn chunk(&self, range: std::ops::Range<usize>, kernel: &Kernel) -> ChunkLists {
+    fn chunk(&self, range: std::ops::Range<usize>) -> ChunkLists {
         let mut out = ChunkLists {
             len: Vec::with_capacity(range.len()),
             j: Vec::with_capacity(range.len() * 24),
-            rij: Vec::with_capacity(range.len() * 24),
-            ..ChunkLists::default()
         };
         let mut runs = Vec::with_capacity(9);
         let mut scratch = Scratch::default();
@@ -340,15 +424,6 @@ impl Search<'_> {
                 }),
             }
             out.len.push((out.j.len() - before) as u32);
-        }
-        // the kernel over the accepted pairs, apart from the branchy scan
-        let (w, f) = (&mut out.w, &mut out.f);
-        w.reserve_exact(out.rij.len());
-        f.reserve_exact(out.rij.len());
-        for d in &out.rij {
-            let (wq, fq) = kernel.w_and_dw_over_r(d.norm());
-            w.push(wq);
-            f.push(fq);
         }
         out
     }
@@ -368,8 +443,8 @@ impl Search<'_> {
         }
     }
 
-    /// Appends every neighbour of i in `runs` to `out` (j and r_ij, `image` taking the
-    /// minimum image): fluid particles list all particles but themselves, walls only fluid.
+    /// Appends every neighbour of i in `runs` to `out` (j; `image` takes the minimum image of
+    /// r_ij for the distance): fluid particles list all particles but themselves, walls only fluid.
     /// Branch-free: every candidate is written to the scratch row and the row's end advances
     /// only past the accepted ones (about half of a 5 x 5 block is within the support, so a
     /// branch on it would be mispredicted often).
@@ -392,9 +467,8 @@ impl Search<'_> {
         let candidates: usize = runs.iter().map(|r| r.len()).sum();
         if scratch.j.len() < candidates {
             scratch.j.resize(candidates, 0);
-            scratch.d.resize(candidates, Vec2::zeros());
         }
-        let (sj, sd) = (&mut scratch.j[..candidates], &mut scratch.d[..candidates]);
+        let sj = &mut scratch.j[..candidates];
         let (px, py, r2max, me) = (pi.x, pi.y, self.r2max, i as u32);
         let mut n = 0;
         for run in runs {
@@ -403,12 +477,10 @@ impl Search<'_> {
                 let d = image(Vec2::new(px - x, py - y));
                 let keep = (d.x * d.x + d.y * d.y < r2max) & (j != me) & (j < j_max);
                 sj[n] = j;
-                sd[n] = d;
                 n += usize::from(keep);
             }
         }
         out.j.extend_from_slice(&sj[..n]);
-        out.rij.extend_from_slice(&sd[..n]);
     }
 }
 
