@@ -373,38 +373,74 @@ fn hybrid_gauss_seidel(a: &Csr, inv_diag: &[f64], b: &[f64], x: &mut [f64], back
     x.par_chunks_mut(BLOCK).enumerate().for_each(sweep);
 }
 
+/// The strong connections of every row: j != i with |a_ij| >= theta max_(k != i) |a_ik|, as
+/// (j, |a_ij|) in row order; none for a row without off-diagonal entries. Stored in compressed
+/// rows, built by blocks of rows in parallel: one vector per row cost a third of the AMG set-up
+/// at 64k unknowns, most of it waiting for the allocator's lock (perf).
+struct StrongGraph {
+    start: Vec<usize>,
+    entries: Vec<(u32, f64)>,
+}
+
+impl StrongGraph {
+    fn new(a: &Csr, theta: f64) -> Self {
+        let n = a.rows();
+        let blocks: Vec<(Vec<u32>, Vec<(u32, f64)>)> = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .map(|b| {
+                let rows = b * BLOCK..((b + 1) * BLOCK).min(n);
+                let mut lens = Vec::with_capacity(rows.len());
+                let mut entries = Vec::with_capacity(rows.len() * 8);
+                for i in rows {
+                    let before = entries.len();
+                    let row = a.outer_view(i).expect("row in range");
+                    let max = row
+                        .iter()
+                        .filter(|(j, _)| *j != i)
+                        .map(|(_, v)| v.abs())
+                        .fold(0.0, f64::max);
+                    if max > 0.0 {
+                        entries.extend(
+                            row.iter()
+                                .filter(|&(j, v)| j != i && v.abs() >= theta * max)
+                                .map(|(j, v)| (j as u32, v.abs())),
+                        );
+                    }
+                    lens.push((entries.len() - before) as u32);
+                }
+                (lens, entries)
+            })
+            .collect();
+        let mut start = Vec::with_capacity(n + 1);
+        start.push(0);
+        for (lens, _) in &blocks {
+            for &l in lens {
+                start.push(start.last().unwrap() + l as usize);
+            }
+        }
+        let entries = sparse::concat(&blocks.iter().map(|(_, e)| e.as_slice()).collect::<Vec<_>>());
+        Self { start, entries }
+    }
+
+    fn row(&self, i: usize) -> &[(u32, f64)] {
+        &self.entries[self.start[i]..self.start[i + 1]]
+    }
+}
+
 /// Vaněk's aggregation of the strong-connection graph: the aggregate of each row and the number
 /// of aggregates. Every row gets an aggregate (a row without strong neighbours is its own).
 fn aggregate(a: &Csr, theta: f64) -> (Vec<u32>, usize) {
     const NONE: u32 = u32::MAX;
     let n = a.rows();
-    // strong neighbours of each row, with |a_ij|
-    let strong: Vec<Vec<(u32, f64)>> = (0..n)
-        .into_par_iter()
-        .with_min_len(BLOCK)
-        .map(|i| {
-            let row = a.outer_view(i).expect("row in range");
-            let max = row
-                .iter()
-                .filter(|(j, _)| *j != i)
-                .map(|(_, v)| v.abs())
-                .fold(0.0, f64::max);
-            if max == 0.0 {
-                return Vec::new();
-            }
-            row.iter()
-                .filter(|&(j, v)| j != i && v.abs() >= theta * max)
-                .map(|(j, v)| (j as u32, v.abs()))
-                .collect()
-        })
-        .collect();
+    let strong = StrongGraph::new(a, theta);
     let mut agg = vec![NONE; n];
     let mut count = 0u32;
     // pass 1: rows whose whole strong neighbourhood is free start an aggregate
     for i in 0..n {
-        if agg[i] == NONE && !strong[i].is_empty() && strong[i].iter().all(|&(j, _)| agg[j as usize] == NONE) {
+        let row = strong.row(i);
+        if agg[i] == NONE && !row.is_empty() && row.iter().all(|&(j, _)| agg[j as usize] == NONE) {
             agg[i] = count;
-            for &(j, _) in &strong[i] {
+            for &(j, _) in row {
                 agg[j as usize] = count;
             }
             count += 1;
@@ -414,7 +450,8 @@ fn aggregate(a: &Csr, theta: f64) -> (Vec<u32>, usize) {
     let first = agg.clone();
     for i in 0..n {
         if agg[i] == NONE {
-            let best = strong[i]
+            let best = strong
+                .row(i)
                 .iter()
                 .filter(|&&(j, _)| first[j as usize] != NONE)
                 .max_by(|x, y| x.1.total_cmp(&y.1));
@@ -427,7 +464,7 @@ fn aggregate(a: &Csr, theta: f64) -> (Vec<u32>, usize) {
     for i in 0..n {
         if agg[i] == NONE {
             agg[i] = count;
-            for &(j, _) in &strong[i] {
+            for &(j, _) in strong.row(i) {
                 if agg[j as usize] == NONE {
                     agg[j as usize] = count;
                 }
