@@ -385,7 +385,9 @@ struct StrongGraph {
 impl StrongGraph {
     fn new(a: &Csr, theta: f64) -> Self {
         let n = a.rows();
-        let blocks: Vec<(Vec<u32>, Vec<(u32, f64)>)> = (0..n.div_ceil(BLOCK))
+        // per block: each row's count and the block's entries
+        type Block = (Vec<u32>, Vec<(u32, f64)>);
+        let blocks: Vec<Block> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
             .map(|b| {
                 let rows = b * BLOCK..((b + 1) * BLOCK).min(n);
@@ -448,15 +450,15 @@ fn aggregate(a: &Csr, theta: f64) -> (Vec<u32>, usize) {
     }
     // pass 2: the rest join the aggregate of their strongest pass-1 neighbour
     let first = agg.clone();
-    for i in 0..n {
-        if agg[i] == NONE {
+    for (i, a) in agg.iter_mut().enumerate() {
+        if *a == NONE {
             let best = strong
                 .row(i)
                 .iter()
                 .filter(|&&(j, _)| first[j as usize] != NONE)
                 .max_by(|x, y| x.1.total_cmp(&y.1));
             if let Some(&(j, _)) = best {
-                agg[i] = first[j as usize];
+                *a = first[j as usize];
             }
         }
     }
