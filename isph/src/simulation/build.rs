@@ -64,6 +64,7 @@ pub fn viscous_model(scene: &Scene, h: f64) -> Option<ViscousModel> {
         implicit: scene.viscosity_mode() == ViscosityMode::Implicit,
         tolerance: v.tolerance,
         max_iterations: v.max_iterations,
+        preconditioner: v.preconditioner,
         eta_m: scene.numerics.pressure.eta_over_h * h,
         pair_rate: v.pair_rate,
         wall_velocity: v.wall_velocity,

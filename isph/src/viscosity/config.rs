@@ -2,6 +2,7 @@
 
 use crate::boundary::WallVelocity;
 use crate::config::{invalid, solver_limits, SceneError};
+use crate::scene::PreconditionerKind;
 use serde::{Deserialize, Serialize};
 
 /// How the viscous term is integrated in time.
@@ -28,6 +29,10 @@ pub struct ViscositySettings {
     pub tolerance: f64,
     #[serde(default = "crate::config::default_max_iterations")]
     pub max_iterations: usize,
+    /// Preconditioner of the implicit solve's conjugate gradients; default `auto`: ILU(0) below
+    /// `VISCOUS_AMG_MIN_UNKNOWNS` fluid particles, smoothed-aggregation AMG from there.
+    #[serde(default)]
+    pub preconditioner: PreconditionerKind,
     /// Shear rate at which a pair of the Morris operator takes its law; default `face`.
     #[serde(default)]
     pub pair_rate: PairRate,
@@ -42,6 +47,7 @@ impl Default for ViscositySettings {
             mode: ViscosityMode::Auto,
             tolerance: crate::config::default_tolerance(),
             max_iterations: crate::config::default_max_iterations(),
+            preconditioner: PreconditionerKind::Auto,
             pair_rate: PairRate::default(),
             wall_velocity: WallVelocity::default(),
         }

@@ -17,10 +17,30 @@ use crate::geometry::Vec2;
 use crate::krylov::{self, Ilu0, Preconditioner, SolveReport};
 use crate::neighbours::Neighbours;
 use crate::particles::Particles;
+use crate::scene::PreconditionerKind;
 use crate::sparse::{self, RowChunk};
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
+
+/// Fluid particles from which `PreconditionerKind::Auto` uses AMG for the viscous solve. Its
+/// hierarchy is built at every step (the matrix changes with the viscosity), and a CG iteration
+/// with its V-cycle costs about four with ILU(0), so it pays only where ILU(0)'s iterations
+/// have grown. Measured on the paper's mud dam break over 40 steps (2026-12-18, implicit solve
+/// s, ILU(0) / AMG, CG iterations a step over both components in brackets): 1 thread 0.26 / 0.46
+/// at 2,664 particles (35 / 15), 1.58 / 1.68 at 10,878 (71 / 19), 4.54 / 4.51 at 24,309
+/// (105 / 22); 2 threads 1.25 / 1.21 at 10,878, 3.79 / 3.99 at 24,309, 8.15 / 6.22 at 43,512
+/// (104 / 21). See `resolve`.
+pub const VISCOUS_AMG_MIN_UNKNOWNS: usize = 30_000;
+
+/// The preconditioner the viscous solve uses for `unknowns` rows.
+pub fn resolve(kind: PreconditionerKind, unknowns: usize) -> PreconditionerKind {
+    match kind {
+        PreconditionerKind::Auto if unknowns >= VISCOUS_AMG_MIN_UNKNOWNS => PreconditionerKind::Amg,
+        PreconditionerKind::Auto => PreconditionerKind::Ilu0,
+        k => k,
+    }
+}
 
 /// The assembled system for the fluid particles: matrix and the two right-hand sides.
 pub struct ViscousSystem {
@@ -111,10 +131,21 @@ pub fn assemble(
 
 /// Solves the system for both components, starting from `start`; returns the new fluid
 /// velocities and one report (iterations summed over the components, the worse residual).
-pub fn solve(sys: &ViscousSystem, start: &[Vec2], tol: f64, max_iter: usize) -> (Vec<Vec2>, SolveReport) {
-    let pre = match Ilu0::new(&sys.matrix) {
-        Some(f) => Preconditioner::Ilu0(f),
-        None => Preconditioner::jacobi(&sys.matrix),
+pub fn solve(
+    sys: &ViscousSystem,
+    start: &[Vec2],
+    kind: PreconditionerKind,
+    tol: f64,
+    max_iter: usize,
+) -> (Vec<Vec2>, SolveReport) {
+    let m = &sys.matrix;
+    let pre = match resolve(kind, m.rows()) {
+        PreconditionerKind::Jacobi => Preconditioner::jacobi(m),
+        // the V-cycle is symmetric for a symmetric matrix, so CG may use it
+        PreconditionerKind::Amg => {
+            crate::amg::Amg::new(m).map_or_else(|| Preconditioner::jacobi(m), Preconditioner::Amg)
+        }
+        _ => Ilu0::new(m).map_or_else(|| Preconditioner::jacobi(m), Preconditioner::Ilu0),
     };
     let mut x: Vec<f64> = start.iter().map(|v| v.x).collect();
     let mut y: Vec<f64> = start.iter().map(|v| v.y).collect();
@@ -135,4 +166,89 @@ pub fn solve(sys: &ViscousSystem, start: &[Vec2], tol: f64, max_iter: usize) -> 
             converged: rx.converged && ry.converged,
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// I + dt L on an m x m grid: L a graph Laplacian whose edge weights span four decades, as
+    /// a yield-stress fluid's pair viscosities do between yielded and unyielded regions.
+    fn system(m: usize) -> ViscousSystem {
+        let n = m * m;
+        let weight = |a: usize, b: usize| 10f64.powi(((a * 7 + b * 13) % 5) as i32);
+        let mut chunk = RowChunk::default();
+        for i in 0..n {
+            let (x, y) = (i % m, i / m);
+            let mut entries = Vec::new();
+            let mut diag = 1.0;
+            for (nx, ny) in [(x.wrapping_sub(1), y), (x + 1, y), (x, y.wrapping_sub(1)), (x, y + 1)] {
+                if nx < m && ny < m {
+                    let j = ny * m + nx;
+                    let c = 50.0 * weight(i.min(j), i.max(j));
+                    entries.push((j, -c));
+                    diag += c;
+                }
+            }
+            entries.push((i, diag));
+            chunk.push_row(&mut entries);
+        }
+        let rhs_x = (0..n).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
+        let rhs_y = (0..n).map(|i| ((i * 17) % 7) as f64).collect();
+        ViscousSystem {
+            matrix: sparse::join(n, vec![chunk]),
+            rhs_x,
+            rhs_y,
+        }
+    }
+
+    #[test]
+    fn every_preconditioner_solves_the_viscous_system_to_the_tolerance() {
+        let sys = system(60);
+        let start = vec![Vec2::zeros(); 3600];
+        let tol = 1e-10;
+        let mut solutions = Vec::new();
+        for kind in [
+            PreconditionerKind::Jacobi,
+            PreconditionerKind::Ilu0,
+            PreconditionerKind::Amg,
+        ] {
+            let (v, rep) = solve(&sys, &start, kind, tol, 5000);
+            assert!(rep.converged, "{kind:?}: {rep:?}");
+            eprintln!("{kind:?}: {} iterations", rep.iterations);
+            solutions.push((kind, v, rep.iterations));
+        }
+        // the residual criterion ||b - A x|| <= 1e-10 ||b|| bounds each solution's error by
+        // cond(A) 1e-10 of ||x||; cond(A) <= 1 + 8 * 50 * 1e4 = 4e6, so 1e-3 relative is a bound
+        let norm = |v: &[Vec2]| v.iter().map(|a| a.norm_squared()).sum::<f64>().sqrt();
+        let reference = &solutions[1].1;
+        for (kind, v, _) in &solutions {
+            let d: Vec<Vec2> = v.iter().zip(reference).map(|(a, b)| a - b).collect();
+            assert!(
+                norm(&d) <= 1e-3 * norm(reference),
+                "{kind:?} differs by {:.2e}",
+                norm(&d) / norm(reference)
+            );
+        }
+        // what AMG is for: far fewer iterations than ILU(0) on a large, stiff system
+        assert!(
+            solutions[2].2 * 2 < solutions[1].2,
+            "AMG {} against ILU(0) {} iterations",
+            solutions[2].2,
+            solutions[1].2
+        );
+    }
+
+    #[test]
+    fn auto_takes_amg_from_the_measured_crossover() {
+        assert_eq!(
+            resolve(PreconditionerKind::Auto, VISCOUS_AMG_MIN_UNKNOWNS - 1),
+            PreconditionerKind::Ilu0
+        );
+        assert_eq!(
+            resolve(PreconditionerKind::Auto, VISCOUS_AMG_MIN_UNKNOWNS),
+            PreconditionerKind::Amg
+        );
+        assert_eq!(resolve(PreconditionerKind::Ilu0, 1 << 20), PreconditionerKind::Ilu0);
+    }
 }

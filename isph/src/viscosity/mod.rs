@@ -40,6 +40,8 @@ pub struct ViscousModel {
     pub implicit: bool,
     pub tolerance: f64,
     pub max_iterations: usize,
+    /// Preconditioner of the implicit solve.
+    pub preconditioner: crate::scene::PreconditionerKind,
     /// eta of the Morris operator, as in the Laplacian of Eq. (21) [m].
     pub eta_m: f64,
     /// The shear rate a pair takes its law at.
@@ -298,7 +300,7 @@ impl ViscousModel {
             };
             let t = std::time::Instant::now();
             let sys = implicit::assemble(p, nb, &v, &fields.pair_mu, self.eta_m, dt, &start, &ratios);
-            let (vstar, rep) = implicit::solve(&sys, &start, self.tolerance, self.max_iterations);
+            let (vstar, rep) = implicit::solve(&sys, &start, self.preconditioner, self.tolerance, self.max_iterations);
             let wall_force = self.wall_pair_forces(p, nb, &v, &vstar, &fields, &ratios);
             return ViscousStep {
                 vstar,
