@@ -329,7 +329,7 @@ impl Checkpoint {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::PreconditionerKind;
+    use crate::pressure::config::PreconditionerKind;
 
     fn bits(sim: &Simulation) -> Vec<u64> {
         let p = &sim.particles;

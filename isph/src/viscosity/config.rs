@@ -2,7 +2,7 @@
 
 use crate::boundary::WallVelocity;
 use crate::config::{invalid, solver_limits, SceneError};
-use crate::scene::PreconditionerKind;
+use crate::pressure::config::PreconditionerKind;
 use serde::{Deserialize, Serialize};
 
 /// How the viscous term is integrated in time.

@@ -17,7 +17,7 @@ use crate::geometry::Vec2;
 use crate::krylov::{self, Ilu0, Preconditioner, SolveReport};
 use crate::neighbours::Neighbours;
 use crate::particles::Particles;
-use crate::scene::PreconditionerKind;
+use crate::pressure::config::PreconditionerKind;
 use crate::sparse::{self, RowChunk};
 use rayon::prelude::*;
 

@@ -41,7 +41,7 @@ pub struct ViscousModel {
     pub tolerance: f64,
     pub max_iterations: usize,
     /// Preconditioner of the implicit solve.
-    pub preconditioner: crate::scene::PreconditionerKind,
+    pub preconditioner: crate::pressure::config::PreconditionerKind,
     /// eta of the Morris operator, as in the Laplacian of Eq. (21) [m].
     pub eta_m: f64,
     /// The shear rate a pair takes its law at.
