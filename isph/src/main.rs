@@ -40,6 +40,10 @@ enum Command {
         /// predicted velocity at that step.
         #[arg(long = "inject-nan", hide = true, value_parser = parse_fault)]
         inject_nan: Option<isph::simulation::Fault>,
+        /// Fault injection for testing: STEP:PARTICLE:SPEED sets that fluid particle's
+        /// predicted x velocity to SPEED [m/s] at that step.
+        #[arg(long = "inject-speed", hide = true, value_parser = parse_speed_fault, conflicts_with = "inject_nan")]
+        inject_speed: Option<isph::simulation::Fault>,
         /// Particle spacing [m], overriding numerics.dx_m.
         #[arg(long)]
         dx: Option<f64>,
@@ -158,7 +162,26 @@ fn parse_fault(s: &str) -> Result<isph::simulation::Fault, String> {
     if step == 0 {
         return Err("the step must be >= 1".into());
     }
-    Ok(isph::simulation::Fault { step, particle })
+    Ok(isph::simulation::Fault {
+        step,
+        particle,
+        value: f64::NAN,
+    })
+}
+
+fn parse_speed_fault(s: &str) -> Result<isph::simulation::Fault, String> {
+    let (fault, speed) = s
+        .rsplit_once(':')
+        .ok_or_else(|| format!("`{s}`: expected STEP:PARTICLE:SPEED, e.g. 10:0:1000"))?;
+    let value: f64 = speed
+        .parse()
+        .ok()
+        .filter(|v: &f64| v.is_finite())
+        .ok_or_else(|| format!("`{speed}`: the speed must be a finite number [m/s]"))?;
+    Ok(isph::simulation::Fault {
+        value,
+        ..parse_fault(fault)?
+    })
 }
 
 fn set_threads(n: Option<usize>) -> Result<(), String> {
@@ -212,10 +235,11 @@ fn dispatch(command: Command) -> Result<(), String> {
             quiet,
             checkpoint_every,
             inject_nan,
+            inject_speed,
         } => {
             let control = Control {
                 quiet,
-                fault: inject_nan,
+                fault: inject_nan.or(inject_speed),
             };
             let (out, start) = match (scene, resume) {
                 (_, Some(ckpt)) => {

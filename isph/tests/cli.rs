@@ -325,6 +325,52 @@ fn an_injected_nan_stops_the_run_with_its_diagnostic_and_the_last_good_state() {
     assert_same(&clean, &faulty, &HISTORIES);
 }
 
+#[test]
+fn a_particle_flung_past_the_speed_bound_stops_the_run_before_the_step_collapses() {
+    // the mud at 9 mm: the bound is 10 sqrt(2 g H) with H the particles' extent along g (the
+    // 0.3 m flume and its wall layers), about 25 m/s, where the fastest particle of the clean
+    // run moves at under 2 m/s (0.68 of sqrt(2 g H) over the paper's run); a particle given
+    // 1000 m/s keeps far more than the bound through the projection
+    let dir = scratch("speed");
+    let s = scene("dambreak_mud.toml");
+    let s = s.to_str().unwrap();
+    let (clean, faulty) = (dir.join("clean"), dir.join("faulty"));
+    let common = ["--dx", "0.009", "--t-end", "0.05", "--quiet", "--threads", "1"];
+    let mut args = vec!["run", s, "--out", clean.to_str().unwrap()];
+    args.extend(common);
+    ok(&args);
+    let mut args = vec![
+        "run",
+        s,
+        "--out",
+        faulty.to_str().unwrap(),
+        "--inject-speed",
+        "10:5:1000",
+    ];
+    args.extend(common);
+    let out = run(&args);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    for needle in [
+        "unstable at step 10",
+        "t = 0.009000 s",
+        "m/s after the",
+        "last_good.json",
+    ] {
+        assert!(err.contains(needle), "`{needle}` missing from: {err}");
+    }
+    let c = isph::checkpoint::Checkpoint::read(&faulty.join("checkpoints/last_good.json")).unwrap();
+    assert_eq!(c.sim.steps, 9);
+    let rebuilt = isph::simulation::Simulation::new(c.scene.clone()).unwrap();
+    let bound = rebuilt.speed_bound_m_s.unwrap();
+    assert!((20.0..30.0).contains(&bound), "bound {bound} m/s");
+    assert_no_partial(&faulty);
+    // and a bad value is refused by name
+    let out = run(&["run", s, "--inject-speed", "10:5:fast"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("the speed must be a finite number"));
+}
+
 /// A valid scene to break in one place at a time.
 const BASE: &str = r#"
 name = "box"

@@ -21,6 +21,7 @@ use crate::pressure::ProjectionReport;
 use crate::scene::Scene;
 use crate::timestep::{self, FlowState, Limiter};
 use crate::viscosity::{ViscousFields, ViscousModel};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -59,6 +60,15 @@ pub enum SimError {
         max: f64,
         /// The largest fixed step that would have been allowed [s].
         limit_s: f64,
+    },
+    #[error("unstable at step {step}, t = {time_s:.6} s: particle {particle} moves at {speed_m_s:.3e} m/s after the {stage}, above the {bound_m_s:.3} m/s that a flow driven by gravity across this domain can reach (Simulation::speed_bound_m_s)")]
+    TooFast {
+        step: u64,
+        time_s: f64,
+        particle: usize,
+        speed_m_s: f64,
+        bound_m_s: f64,
+        stage: &'static str,
     },
     #[error("particle {particle} escaped the walls at step {step}, t = {time_s:.6} s, position ({x:.4}, {y:.4}) m ({count} particles outside)")]
     Escaped {
@@ -170,6 +180,9 @@ pub struct Simulation {
     pub poisson_amg: crate::pressure::KeptHierarchy,
     /// Neighbours at the last r* (for front and diagnostics).
     pub nb_star: Neighbours,
+    /// The fastest a fluid particle may move before the step is taken for a blow-up [m/s]
+    /// (`speed_bound`); None where no such bound holds.
+    pub speed_bound_m_s: Option<f64>,
     domain_lo: Vec2,
     domain_hi: Vec2,
 }
@@ -224,6 +237,28 @@ impl Overwritten {
         sim.poisson_amg = self.poisson_amg.restore();
     }
 }
+
+/// A flow driven only by gravity cannot give a particle more speed than its fall across the
+/// domain, sqrt(2 |g| H) with H the particles' extent along g, beyond what it started with;
+/// impact jets and run-ups reach a little more (measured over the shipped runs, fastest fluid
+/// particle over sqrt(2 |g| H): Lobovsky 1.48, K-O 1.54, mud 0.68, gates 0.68-0.83), so
+/// `SPEED_BOUND_FACTOR` leaves a margin of 6. A blow-up passes it long before the time step
+/// collapses: the Lobovsky tank at 3 mm reached 3e5 m/s at the bed before its step fell below
+/// 1e-6 of the largest, and its last good state was no good.
+/// None without gravity, or with gravity along the periodic direction (a body-force-driven
+/// periodic channel has no such bound).
+fn speed_bound(g: Vec2, lo: Vec2, hi: Vec2, periodic_x: bool, p: &Particles) -> Option<f64> {
+    let gn = g.norm();
+    if gn == 0.0 || (periodic_x && g.x != 0.0) || p.n_fluid == 0 {
+        return None;
+    }
+    let height = ((hi - lo).component_mul(&g).abs().sum() / gn).max(0.0);
+    let start = p.vel[..p.n_fluid].iter().map(|v| v.norm()).fold(0.0, f64::max);
+    Some(SPEED_BOUND_FACTOR * (2.0 * gn * height).sqrt() + start)
+}
+
+/// The speed bound's margin over the free fall across the domain (`speed_bound`).
+pub const SPEED_BOUND_FACTOR: f64 = 10.0;
 
 /// The first particle with a non-finite value in `v`, as the error of `stage`.
 fn first_non_finite(
@@ -290,6 +325,7 @@ impl Simulation {
             times: StageTimes::default(),
             last_a_max: g.norm(),
             nb_star: Neighbours::default(),
+            speed_bound_m_s: speed_bound(g, lo, hi, periodic.is_some(), &particles),
             domain_lo: lo,
             domain_hi: hi,
             particles,
@@ -500,11 +536,28 @@ impl Simulation {
         outside_x || q.y < self.domain_lo.y - pad
     }
 
-    /// Rejects a state with a non-finite value or a particle outside the walls' extent.
+    /// Rejects a state with a non-finite value, a fluid particle faster than the speed bound or
+    /// a particle outside the walls' extent.
     fn check_state(&self, r: &[Vec2], v: &[Vec2], stage: &'static str) -> Result<(), SimError> {
         let step = self.steps + 1;
         first_non_finite(v, step, self.time, "velocity", stage)?;
         first_non_finite(r, step, self.time, "position", stage)?;
+        if let Some(bound) = self.speed_bound_m_s {
+            let fastest = v.par_iter().enumerate().map(|(i, u)| (u.norm_squared(), i)).reduce(
+                || (0.0, 0),
+                |a, b| if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) { b } else { a },
+            );
+            if fastest.0 > bound * bound {
+                return Err(SimError::TooFast {
+                    step,
+                    time_s: self.time,
+                    particle: fastest.1,
+                    speed_m_s: fastest.0.sqrt(),
+                    bound_m_s: bound,
+                    stage,
+                });
+            }
+        }
         if !self.walls.shapes.is_empty() {
             let outside = |q: &Vec2| self.outside_domain(q);
             if let Some(i) = r.iter().position(outside) {

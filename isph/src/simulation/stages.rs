@@ -22,19 +22,21 @@ use crate::pressure;
 use crate::shifting;
 use rayon::prelude::*;
 
-/// A NaN written into the predicted velocity of one particle at one step, so that the tests can
-/// check the diagnostic and the last good state of a run that goes unstable
-/// (`isph run --inject-nan`); a stage of its own, inserted only when asked for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A value written into the x component of one particle's predicted velocity at one step, so
+/// that the tests can check the diagnostic and the last good state of a run that goes unstable
+/// (`isph run --inject-nan`, `--inject-speed`); a stage of its own, inserted only when asked for.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fault {
     /// The step (1-based) in which the NaN appears.
     pub step: u64,
     /// The fluid particle that gets it.
     pub particle: usize,
+    /// What its V*_x becomes: NaN, or a speed [m/s].
+    pub value: f64,
 }
 
 /// One stage of the step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Stage {
     NeighboursStart,
     ViscousPredictor,
@@ -150,7 +152,7 @@ fn predictor(sim: &mut Simulation, st: &mut StepState) {
 
 fn inject_fault(sim: &mut Simulation, st: &mut StepState, f: Fault) {
     if f.step == sim.steps + 1 && f.particle < sim.particles.n_fluid {
-        st.vstar[f.particle].x = f64::NAN;
+        st.vstar[f.particle].x = f.value;
     }
 }
 
