@@ -285,19 +285,30 @@ fn amg_runs_are_thread_independent_and_agree_with_ilu0() {
     );
 }
 
+/// The mud dam break at 9 mm to 0.05 s on 1 thread: the runs the fault-injection tests break.
+const MUD_SHORT: [&str; 7] = ["--dx", "0.009", "--t-end", "0.05", "--quiet", "--threads", "1"];
+
+/// `MUD_SHORT` into `dir`/faulty with `fault` (a hidden flag and its value): the run directory
+/// and the process's output.
+fn faulty_mud_run(dir: &Path, fault: [&str; 2]) -> (PathBuf, Output) {
+    let faulty = dir.join("faulty");
+    let mud = scene("dambreak_mud.toml");
+    let mut args = vec!["run", mud.to_str().unwrap(), "--out", faulty.to_str().unwrap()];
+    args.extend(fault);
+    args.extend(MUD_SHORT);
+    let out = run(&args);
+    (faulty, out)
+}
+
 #[test]
 fn an_injected_nan_stops_the_run_with_its_diagnostic_and_the_last_good_state() {
     let dir = scratch("nan");
-    let s = scene("dambreak_mud.toml");
-    let s = s.to_str().unwrap();
-    let (clean, faulty) = (dir.join("clean"), dir.join("faulty"));
-    let common = ["--dx", "0.009", "--t-end", "0.05", "--quiet", "--threads", "1"];
-    let mut args = vec!["run", s, "--out", clean.to_str().unwrap()];
-    args.extend(common);
+    let clean = dir.join("clean");
+    let mud = scene("dambreak_mud.toml");
+    let mut args = vec!["run", mud.to_str().unwrap(), "--out", clean.to_str().unwrap()];
+    args.extend(MUD_SHORT);
     ok(&args);
-    let mut args = vec!["run", s, "--out", faulty.to_str().unwrap(), "--inject-nan", "10:5"];
-    args.extend(common);
-    let out = run(&args);
+    let (faulty, out) = faulty_mud_run(&dir, ["--inject-nan", "10:5"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     for needle in [
@@ -331,24 +342,7 @@ fn a_particle_flung_past_the_speed_bound_stops_the_run_before_the_step_collapses
     // 0.3 m flume and its wall layers), about 25 m/s, where the fastest particle of the clean
     // run moves at under 2 m/s (0.68 of sqrt(2 g H) over the paper's run); a particle given
     // 1000 m/s keeps far more than the bound through the projection
-    let dir = scratch("speed");
-    let s = scene("dambreak_mud.toml");
-    let s = s.to_str().unwrap();
-    let (clean, faulty) = (dir.join("clean"), dir.join("faulty"));
-    let common = ["--dx", "0.009", "--t-end", "0.05", "--quiet", "--threads", "1"];
-    let mut args = vec!["run", s, "--out", clean.to_str().unwrap()];
-    args.extend(common);
-    ok(&args);
-    let mut args = vec![
-        "run",
-        s,
-        "--out",
-        faulty.to_str().unwrap(),
-        "--inject-speed",
-        "10:5:1000",
-    ];
-    args.extend(common);
-    let out = run(&args);
+    let (faulty, out) = faulty_mud_run(&scratch("speed"), ["--inject-speed", "10:5:1000"]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8_lossy(&out.stderr);
     for needle in [
@@ -366,7 +360,8 @@ fn a_particle_flung_past_the_speed_bound_stops_the_run_before_the_step_collapses
     assert!((20.0..30.0).contains(&bound), "bound {bound} m/s");
     assert_no_partial(&faulty);
     // and a bad value is refused by name
-    let out = run(&["run", s, "--inject-speed", "10:5:fast"]);
+    let mud = scene("dambreak_mud.toml");
+    let out = run(&["run", mud.to_str().unwrap(), "--inject-speed", "10:5:fast"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("the speed must be a finite number"));
 }
