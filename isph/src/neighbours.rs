@@ -252,9 +252,10 @@ impl Grid {
 /// into a buffer of neighbour indices of its own (positions in cell order as separate x and y
 /// arrays, so a row of the block is one contiguous run of each); the chunks are joined in
 /// order, so the lists are identical for any number of threads, and a second, branch-free pass
-/// over the joined rows writes r_ij and the kernel (`pair_data`). (Measured 2026-12-17 on the K-O dam break at 0.3 s, 5,702
-/// particles, 1 thread: 3.8 ms a build with a counting pass, a zero-filled output and a filling
-/// pass; the numbers after this version are in docs/validation.md.)
+/// over the joined rows writes r_ij and the kernel (`pair_data`). (Measured 2026-12-17 on the
+/// K-O dam break at 0.3 s, 5,702 particles, 1 thread: 3.8 ms a build with a counting pass, a
+/// zero-filled output and a filling pass; the numbers after this version are in
+/// docs/validation.md.)
 pub fn build(pos: &[Vec2], n_fluid: usize, kernel: &Kernel, periodic: Option<PeriodicX>) -> Neighbours {
     let support = kernel.support();
     let grid = Grid::new(pos, support, periodic);

@@ -258,9 +258,11 @@ impl Scene {
     }
 }
 
-/// Most particles a scene may make: `isph bench` measured 3.4 kB each (neighbour lists, the
-/// Poisson matrix and its multigrid hierarchy; 3.48 GB peak at 1.03M particles), so 6e6 take
-/// about 20 GB of the 24 GiB of the machines this project runs on.
+/// Most particles a scene may make: `isph bench` measured 3.4 kB each when this was set
+/// (neighbour lists, the Poisson matrix and its multigrid hierarchy; 3.48 GB peak at 1.03M
+/// particles), so 6e6 take about 20 GB of the 24 GiB of the machines this project runs on; 1.8-1.9
+/// kB since 2026-12-18 (docs/validation.md). It also keeps every matrix index and row pointer
+/// below u32::MAX (`sparse::Csr`).
 pub const MAX_PARTICLES: f64 = 6.0e6;
 
 impl Scene {

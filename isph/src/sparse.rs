@@ -40,7 +40,9 @@ impl RowChunk {
         entries.sort_unstable_by_key(|e| e.0);
         let before = self.cols.len();
         for &(col, v) in entries.iter() {
-            let col = u32::try_from(col).expect("column index below u32::MAX");
+            // columns are particle rows, below the scene check's particle limit
+            debug_assert!(col < u32::MAX as usize, "column index {col} beyond u32");
+            let col = col as u32;
             if self.cols.len() > before && *self.cols.last().unwrap() == col {
                 *self.vals.last_mut().unwrap() += v;
             } else {
@@ -55,6 +57,11 @@ impl RowChunk {
 /// Joins chunks, in order, into an n_rows x n_cols CSR matrix.
 pub fn join(n_cols: usize, chunks: Vec<RowChunk>) -> Csr {
     let n_rows: usize = chunks.iter().map(|c| c.counts.len()).sum();
+    // checked before the row pointers are summed in u32
+    assert!(
+        u32::try_from(chunks.iter().map(|c| c.cols.len()).sum::<usize>()).is_ok(),
+        "entries below u32::MAX"
+    );
     let mut indptr: Vec<u32> = Vec::with_capacity(n_rows + 1);
     indptr.push(0);
     for c in &chunks {
@@ -62,10 +69,6 @@ pub fn join(n_cols: usize, chunks: Vec<RowChunk>) -> Csr {
             indptr.push(indptr.last().unwrap() + k as u32);
         }
     }
-    assert!(
-        u32::try_from(chunks.iter().map(|c| c.cols.len()).sum::<usize>()).is_ok(),
-        "entries below u32::MAX"
-    );
     let indices = concat(&chunks.iter().map(|c| c.cols.as_slice()).collect::<Vec<_>>());
     let data = concat(&chunks.iter().map(|c| c.vals.as_slice()).collect::<Vec<_>>());
     Csr::new((n_rows, n_cols), indptr, indices, data)

@@ -38,10 +38,16 @@ pub enum PreconditionerKind {
 pub const AMG_MIN_UNKNOWNS: usize = 1_500;
 
 impl PreconditionerKind {
-    /// The preconditioner used for a system of `unknowns` rows.
+    /// The preconditioner used for a Poisson system of `unknowns` rows.
     pub fn resolve(self, unknowns: usize) -> Self {
+        self.resolve_from(unknowns, AMG_MIN_UNKNOWNS)
+    }
+
+    /// `Auto` as ILU(0) below `amg_min_unknowns` rows and AMG from there; any other kind as
+    /// it is.
+    pub fn resolve_from(self, unknowns: usize, amg_min_unknowns: usize) -> Self {
         match self {
-            Self::Auto if unknowns >= AMG_MIN_UNKNOWNS => Self::Amg,
+            Self::Auto if unknowns >= amg_min_unknowns => Self::Amg,
             Self::Auto => Self::Ilu0,
             k => k,
         }

@@ -35,11 +35,7 @@ pub const VISCOUS_AMG_MIN_UNKNOWNS: usize = 30_000;
 
 /// The preconditioner the viscous solve uses for `unknowns` rows.
 pub fn resolve(kind: PreconditionerKind, unknowns: usize) -> PreconditionerKind {
-    match kind {
-        PreconditionerKind::Auto if unknowns >= VISCOUS_AMG_MIN_UNKNOWNS => PreconditionerKind::Amg,
-        PreconditionerKind::Auto => PreconditionerKind::Ilu0,
-        k => k,
-    }
+    kind.resolve_from(unknowns, VISCOUS_AMG_MIN_UNKNOWNS)
 }
 
 /// The assembled system for the fluid particles: matrix and the two right-hand sides.
