@@ -2,7 +2,7 @@
 //!
 //! Each physics module owns its configuration types (units in the field names) and their
 //! `validate`, next to the physics they configure: `pressure::config`, `viscosity::config`,
-//! `boundary::config`, `timestep`, `rheology`, `region`, `turbulence`, `shifting`, `output`,
+//! `boundary::config`, `boundary::wall_function`, `timestep`, `rheology`, `region`, `turbulence`, `shifting`, `output`,
 //! `vof`. `scene` reads the file and composes them. A failed check names the field's path in
 //! the scene file, the value and what is allowed.
 

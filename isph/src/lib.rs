@@ -6,14 +6,16 @@
 //!
 //! - scene and its configuration: `scene` (reads the TOML file and composes the tables), `config`
 //!   (the scene error and the shared range checks); each table's type and checks live with the
-//!   physics below (`pressure::config`, `viscosity::config`, `boundary::config`, `timestep`,
+//!   physics below (`pressure::config`, `viscosity::config`, `boundary::config`,
+//!   `boundary::wall_function`, `timestep`,
 //!   `rheology`, `region`, `material`, `turbulence`, `shifting`, `output`, `vof`);
 //! - particles: `particles` (structure of arrays), `placement` (the initial particles: lattice or conforming), `region`
 //!   (rectangles and polygons of initial fluid), `material` (the fluids of a scene);
 //! - SPH operators: `kernel` (Eq. 10 and the full-lattice kernel sum), `neighbours` (cell lists,
 //!   exact lists at any position), `geometry` (vectors, polylines);
 //! - boundaries: `boundary` (`walls` geometry, `adami2012` wall pressure and velocity,
-//!   `morris1997` pair mirror, the wall state);
+//!   `morris1997` pair mirror, `wall_function` log-law wall stress and side walls, the wall
+//!   state);
 //! - the step: `simulation` (`build` assembles the stages a scene declares, `stages` runs them),
 //!   `pressure` (projection: density, free surface, `poisson` assembly of Eq. 15, pressure
 //!   gradient Eq. 22), `viscosity` (`operators` Eqs. 23-24 and Morris, `implicit` backward Euler),

@@ -8,6 +8,8 @@
 //! - `adami2012`: the pressure extrapolation and the mirrored velocity of Adami, Hu & Adams
 //!   (2012);
 //! - `morris1997`: the pair mirror of Morris, Fox & Zhu (1997) for the viscous term;
+//! - `wall_function`: the log-law wall stress (Launder & Spalding 1974) and a narrow channel's
+//!   side walls (`[wall_function]`);
 //! - here: `WallState` (normals, depths, slip and dry flags of every wall particle), the
 //!   velocities a wall shows the viscous term (`viscous_wall_velocities`), `keep_inside` and the
 //!   rest density of walls in multi-phase scenes.
@@ -19,6 +21,7 @@
 pub mod adami2012;
 pub mod config;
 pub mod morris1997;
+pub mod wall_function;
 pub mod walls;
 
 pub use config::{Periodic, SolidSide, Wall, WallSlip, WallVelocity};

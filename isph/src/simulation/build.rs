@@ -70,6 +70,7 @@ pub fn viscous_model(scene: &Scene, h: f64) -> Option<ViscousModel> {
         wall_velocity: v.wall_velocity,
         min_wall_distance_m: 0.5 * scene.numerics.dx_m,
         wall_forces: scene.output.wall_forces,
+        wall_function: scene.wall_function.clone(),
     })
 }
 
@@ -91,7 +92,8 @@ pub fn surface_condition(scene: &Scene, kernel: &Kernel) -> pressure::poisson::S
 }
 
 /// A line per stage for `isph check` and the tests: the stage's name and the parts it runs
-/// (for the viscous predictor: explicit or implicit, the operator, each phase's law, LES; for
+/// (for the viscous predictor: explicit or implicit, the operator, each phase's law, LES, the
+/// wall function; for
 /// the corrector of a multi-phase scene: the Hu & Adams pair force).
 pub fn describe(stages: &[Stage], viscous: Option<&ViscousModel>) -> Vec<String> {
     stages
@@ -105,6 +107,12 @@ pub fn describe(stages: &[Stage], viscous: Option<&ViscousModel>) -> Vec<String>
                 parts.extend(m.laws.iter().map(|l| law_name(l).to_string()));
                 if m.turbulence.is_some() {
                     parts.push("smagorinsky".into());
+                }
+                if let Some(w) = &m.wall_function {
+                    parts.push("log_law_walls".into());
+                    if w.side_walls_width_m.is_some() {
+                        parts.push("side_walls".into());
+                    }
                 }
                 format!("{} ({})", s.name(), parts.join(", "))
             }

@@ -136,7 +136,8 @@ fn viscous_predictor(sim: &mut Simulation, st: &mut StepState) {
     };
     let step = model.step(&sim.particles, nb, &sim.walls, &sim.wall, sim.gravity, st.dt);
     sim.times.add("viscous_predictor.implicit_solve", step.solve_s);
-    st.nu_max = Some(step.fields.max_fluid_viscosity() / sim.particles.min_rest_density());
+    let mu_max = step.fields.max_fluid_viscosity().max(step.max_wall_viscosity);
+    st.nu_max = Some(mu_max / sim.particles.min_rest_density());
     st.viscous = step.solve;
     st.vstar = step.vstar;
     sim.viscous_wall_force = step.wall_force;

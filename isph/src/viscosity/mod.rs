@@ -19,6 +19,7 @@ pub mod operators;
 
 pub use operators::{morris, pair_gradient, shear_rate, stress_divergence, velocity_gradients};
 
+use crate::boundary::wall_function::{self, FrictionInputs, WallFunction};
 use crate::boundary::{WallState, WallVelocity, Walls};
 use crate::geometry::Vec2;
 use crate::krylov::SolveReport;
@@ -53,6 +54,8 @@ pub struct ViscousModel {
     pub min_wall_distance_m: f64,
     /// Also return the viscous force of every wall particle on the fluid (`output.wall_forces`).
     pub wall_forces: bool,
+    /// The log-law wall stress and side walls (`boundary::wall_function`), if declared.
+    pub wall_function: Option<WallFunction>,
 }
 
 /// Viscosity fields at the step's start.
@@ -99,8 +102,12 @@ pub struct ViscousStep {
     pub solve_s: f64,
     pub fields: ViscousFields,
     /// The viscous force of every wall particle on the fluid in this step [N per m of span]
-    /// (`wall_pair_forces`), when the model was asked for wall forces; else empty.
+    /// (`wall_pair_forces`, with the wall function's share), when the model was asked for wall
+    /// forces; else empty.
     pub wall_force: Vec<Vec2>,
+    /// Largest wall viscosity of the wall function [Pa s] (0 without one), for the explicit
+    /// step's viscous limit.
+    pub max_wall_viscosity: f64,
 }
 
 impl ViscousModel {
@@ -286,7 +293,34 @@ impl ViscousModel {
         let (v, ratios) = self.wall_velocities(p, nb, ws, Vec2::zeros());
         let grads = velocity_gradients(p, nb, &v, self.gradient_rows(p), &ratios);
         let fields = self.fields(p, nb, &v, &grads, walls, &ratios);
-        let start: Vec<Vec2> = p.vel[..nf].par_iter().map(|v| v + g * dt).collect();
+        let mut start: Vec<Vec2> = p.vel[..nf].par_iter().map(|v| v + g * dt).collect();
+        // the wall function, explicit in both modes (its rates are slow: a wall viscosity of
+        // about 2e-5 m^2/s on the Lobovsky bed, an explicit limit of 0.4 s at 6 mm)
+        let friction = self.wall_function.as_ref().map(|model| {
+            let inputs = FrictionInputs {
+                v: &v,
+                ratios: &ratios,
+                pair_mu: &fields.pair_mu,
+                mu: &fields.mu_app,
+                eta_m: self.eta_m,
+                min_wall_distance_m: self.min_wall_distance_m,
+                wall_forces: self.wall_forces,
+            };
+            wall_function::friction(model, p, nb, ws, &inputs)
+        });
+        if let Some(f) = &friction {
+            start
+                .par_iter_mut()
+                .zip(f.accel.par_iter())
+                .for_each(|(s, a)| *s += a * dt);
+        }
+        let max_wall_viscosity = friction.as_ref().map_or(0.0, |f| f.max_wall_viscosity);
+        let add_friction = |mut force: Vec<Vec2>| {
+            if let Some(f) = friction.as_ref().filter(|f| !f.wall_force.is_empty()) {
+                force.iter_mut().zip(&f.wall_force).for_each(|(a, b)| *a += b);
+            }
+            force
+        };
         if self.implicit {
             // the solve starts from v_t + g dt: under ShepardTangential the walls' normal part
             // takes the g dt too, or the solve would hold it back at a bed. Not in the rates
@@ -301,13 +335,14 @@ impl ViscousModel {
             let t = std::time::Instant::now();
             let sys = implicit::assemble(p, nb, &v, &fields.pair_mu, self.eta_m, dt, &start, &ratios);
             let (vstar, rep) = implicit::solve(&sys, &start, self.preconditioner, self.tolerance, self.max_iterations);
-            let wall_force = self.wall_pair_forces(p, nb, &v, &vstar, &fields, &ratios);
+            let wall_force = add_friction(self.wall_pair_forces(p, nb, &v, &vstar, &fields, &ratios));
             return ViscousStep {
                 vstar,
                 solve: Some(rep),
                 solve_s: t.elapsed().as_secs_f64(),
                 fields,
                 wall_force,
+                max_wall_viscosity,
             };
         }
         let a = match self.operator {
@@ -315,13 +350,14 @@ impl ViscousModel {
             ViscousOperator::Morris => morris(p, nb, &v, &fields.pair_mu, self.eta_m, &ratios),
         };
         let vstar = start.par_iter().zip(a.par_iter()).map(|(s, a)| s + a * dt).collect();
-        let wall_force = self.wall_pair_forces(p, nb, &v, &v[..nf], &fields, &ratios);
+        let wall_force = add_friction(self.wall_pair_forces(p, nb, &v, &v[..nf], &fields, &ratios));
         ViscousStep {
             vstar,
             solve: None,
             solve_s: 0.0,
             fields,
             wall_force,
+            max_wall_viscosity,
         }
     }
 
