@@ -20,10 +20,10 @@ fn every_stability_case_meets_its_criteria() {
         .map(|x| format!("{}: {} ({})", x.case, x.criterion, x.measured))
         .collect();
     assert!(failed.is_empty(), "failed criteria:\n{}", failed.join("\n"));
-    // every case is there: 9 scenes (issue 7's eight and issue 20's impact fall-back) plus the
-    // refused double step
+    // every case is there: 10 scenes (issue 7's eight, issue 20's impact fall-back and issue 22's
+    // wall function through an impact) plus the refused double step
     let cases: std::collections::BTreeSet<&str> = r.rows.iter().map(|x| x.case.as_str()).collect();
-    assert_eq!(cases.len(), 10, "{cases:?}");
+    assert_eq!(cases.len(), 11, "{cases:?}");
     assert!(r
         .rows
         .iter()

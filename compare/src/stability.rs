@@ -205,7 +205,8 @@ pub fn run(opts: &Options) -> Result<Report, CompareError> {
     rigid_column(opts, &mut rows, &mut cases)?;
     power_laws(opts, &mut rows, &mut cases)?;
     mud_stiff_regularisation(opts, &mut rows, &mut cases)?;
-    water_les_impact(opts, &mut rows, &mut cases)?;
+    water_les_impact(opts, "water_les_impact", &mut rows, &mut cases)?;
+    water_les_impact(opts, "water_wall_function_impact", &mut rows, &mut cases)?;
     water_impact_fallback(opts, &mut rows, &mut cases)?;
     adaptive_step(opts, &mut rows, &mut cases)?;
     hydrostatic_20s(opts, &mut rows, &mut cases)?;
@@ -310,11 +311,12 @@ fn mud_stiff_regularisation(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cas
     Ok(())
 }
 
-/// Water with LES through the impact and the plunging jet.
-fn water_les_impact(opts: &Options, rows: &mut Vec<Row>, cases: &mut Cases) -> Result<(), CompareError> {
+/// Water with LES through the impact and the plunging jet (`name`: `water_les_impact`, or
+/// `water_wall_function_impact`, the same with the log-law walls and side walls).
+fn water_les_impact(opts: &Options, name: &str, rows: &mut Vec<Row>, cases: &mut Cases) -> Result<(), CompareError> {
     // 4. water with LES through the impact and the plunging jet
     let t_les = opts.quick.then_some(0.8);
-    run_case(opts, "water_les_impact", t_les, rows, cases, &mut |r, s, _sim, out| {
+    run_case(opts, name, t_les, rows, cases, &mut |r, s, _sim, out| {
         let f = read_front(out)?;
         let hit = f.iter().find(|&&(_, x)| x >= 0.3 - 0.02).map(|&(t, _)| t);
         r.add(

@@ -138,7 +138,7 @@ mod tests {
     /// The stages every shipped scene builds: each has exactly the parts its physics declares
     /// (a Newtonian scene no Herschel-Bulkley law or LES, a single-phase one no wall density, a
     /// scene without `[shifting]` no shifting). A new shipped scene needs its line here.
-    const SHIPPED: [(&str, &str); 22] = [
+    const SHIPPED: [(&str, &str); 23] = [
         ("dambreak_mud.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("dambreak_mud_arrest.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("dambreak_water_ko.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries"),
@@ -161,6 +161,7 @@ mod tests {
         ("stability/shear_thickening_n15.toml", "neighbours_start -> viscous_predictor (explicit, morris, power_law) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("stability/water_impact_fallback.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("stability/water_les_impact.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
+        ("stability/water_wall_function_impact.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian, smagorinsky, log_law_walls, side_walls) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
     ];
 
     fn describe_scene(scene: &Scene) -> String {
