@@ -246,7 +246,16 @@ impl Scene {
                 return Err(invalid(
                     "fluid.viscous_operator",
                     "stress_divergence",
-                    "\"morris\" with [wall_function] (its stress enters as the Morris operator's wall-pair viscosity)",
+                    "\"morris\" with [wall_function] (its stress replaces the Morris operator's wall-pair terms)",
+                ));
+            }
+            if self.viscosity_mode() == ViscosityMode::Implicit {
+                // the stress replaces the wall pairs' tangential terms explicitly, which an
+                // implicit step beyond the explicit limit would make unstable
+                return Err(invalid(
+                    "numerics.viscosity.mode",
+                    "implicit",
+                    "\"explicit\" or \"auto\" (explicit for a Newtonian fluid) with [wall_function]",
                 ));
             }
         }
@@ -472,6 +481,12 @@ times_s = [0.05]
             "[wall_function]",
         ));
         assert!(e.contains("fluid.viscous_operator") && e.contains("morris"), "{e}");
+        // and the explicit step
+        let e = err(&with(
+            &water.replace("dx_m = 0.01", "dx_m = 0.01\nviscosity = { mode = \"implicit\" }"),
+            "[wall_function]",
+        ));
+        assert!(e.contains("numerics.viscosity.mode") && e.contains("implicit"), "{e}");
     }
 
     #[test]

@@ -19,8 +19,9 @@
 //! the wall line, half of it on the fluid side), so the wall carries rho u_*^2 per metre, as in
 //! the boundary-integral wall terms of Ferrand et al. (2013). u_* and y are the pair's (y the
 //! fluid particle's distance from j's wall face, at least dx/2). The normal stress keeps the
-//! molecular viscosity. Explicit, from the velocities at the step's start; the effective wall
-//! viscosity rho u_*^2 y / U_t enters the explicit step's viscous limit.
+//! molecular viscosity. Explicit, from the velocities at the step's start, and only with the
+//! explicit viscous step (an implicit one would hold the replaced terms implicitly); the
+//! effective wall viscosity rho u_*^2 y / U_t enters its viscous limit.
 //!
 //! Side walls (`side_walls_width_m = W`): the flow of a 2-D scene stands for the mean over a
 //! channel W wide, whose two side walls each take rho u_*^2 from it. With the log law integrated

@@ -294,8 +294,8 @@ impl ViscousModel {
         let grads = velocity_gradients(p, nb, &v, self.gradient_rows(p), &ratios);
         let fields = self.fields(p, nb, &v, &grads, walls, &ratios);
         let mut start: Vec<Vec2> = p.vel[..nf].par_iter().map(|v| v + g * dt).collect();
-        // the wall function, explicit in both modes (its rates are slow: a wall viscosity of
-        // about 2e-5 m^2/s on the Lobovsky bed, an explicit limit of 0.4 s at 6 mm)
+        // the wall function (explicit; the scene check allows it with the explicit step only):
+        // added to the start, so the explicit step's V* = start + a dt carries it
         let friction = self.wall_function.as_ref().map(|model| {
             let inputs = FrictionInputs {
                 v: &v,
