@@ -299,12 +299,14 @@ fn dispatch(command: Command) -> Result<(), String> {
             let s = Scene::from_file(&scene).map_err(|e| e.to_string())?;
             let sim = isph::Simulation::new(s).map_err(|e| e.to_string())?;
             println!(
-                "{}: {} fluid particles, {} wall particles, dx = {} m, h = {} m, t_end = {} s",
+                "{}: {} fluid particles, {} wall particles, dx = {} m, h = {} m ({} dx), t_end = {} s",
                 sim.scene.name,
                 sim.particles.n_fluid,
                 sim.particles.n_wall(),
                 sim.scene.numerics.dx_m,
-                sim.kernel.h,
+                // six significant digits: h = h_over_dx * dx carries the product's round-off
+                format!("{:.6e}", sim.kernel.h).parse::<f64>().unwrap_or(sim.kernel.h),
+                sim.scene.numerics.h_over_dx,
                 sim.scene.numerics.t_end_s
             );
             println!("stages of a step: {}", sim.describe_stages().join(" -> "));
