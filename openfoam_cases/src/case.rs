@@ -42,6 +42,27 @@ pub struct CaseInfo {
     pub loads: Option<LoadPlan>,
 }
 
+/// The scene's tables the laminar VOF case does not model, as a comment line for
+/// `turbulenceProperties` (empty when there are none).
+fn isph_only_note(scene: &Scene) -> String {
+    let mut tables = Vec::new();
+    if scene.turbulence.is_some() {
+        tables.push("[turbulence]");
+    }
+    if scene.wall_function.is_some() {
+        tables.push("[wall_function]");
+    }
+    if tables.is_empty() {
+        String::new()
+    } else {
+        let verb = if tables.len() == 1 { "is" } else { "are" };
+        format!(
+            "\n// the scene's {} {verb} ISPH's: not modelled here",
+            tables.join(" and ")
+        )
+    }
+}
+
 /// Writes the whole case for `scene` at cell size `cell` [m] into `dir` (created if missing),
 /// decomposed for `np` processes when `np` > 1.
 pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<CaseInfo, CaseError> {
@@ -122,9 +143,10 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
     put(
         "constant/turbulenceProperties",
         format!(
-            "{}// laminar: the mud's apparent viscosity keeps the flow laminar on the mesh scale\n\
+            "{}// laminar: the mud's apparent viscosity keeps the flow laminar on the mesh scale{}\n\
              simulationType laminar;\n",
-            header("dictionary", "constant", "turbulenceProperties")
+            header("dictionary", "constant", "turbulenceProperties"),
+            isph_only_note(scene)
         ),
     )?;
     // a staircase bed is cut out of the blockMesh mesh by subsetMesh, which would try to map
@@ -636,6 +658,19 @@ fn single_fluid_fraction(scene: &Scene, [x0, x1, y0, y1]: [f64; 4]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_isph_only_tables_are_named_in_the_laminar_case() {
+        let mut s = mud();
+        assert!(isph_only_note(&s).contains("[turbulence]"));
+        assert!(!isph_only_note(&s).contains("[wall_function]"));
+        s.turbulence = None;
+        assert_eq!(isph_only_note(&s), "");
+        s.wall_function = Some(isph::scene::WallFunction {
+            side_walls_width_m: None,
+        });
+        assert!(isph_only_note(&s).contains("[wall_function] is ISPH's"));
+    }
 
     fn mud() -> Scene {
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/dambreak_mud.toml");
