@@ -42,6 +42,16 @@ pub struct CaseInfo {
     pub loads: Option<LoadPlan>,
 }
 
+/// `constant/turbulenceProperties`: laminar, naming the scene's ISPH-only tables.
+fn turbulence_properties(scene: &Scene) -> String {
+    format!(
+        "{}// laminar: the mud's apparent viscosity keeps the flow laminar on the mesh scale{}\n\
+         simulationType laminar;\n",
+        header("dictionary", "constant", "turbulenceProperties"),
+        isph_only_note(scene)
+    )
+}
+
 /// The scene's tables the laminar VOF case does not model, as a comment line for
 /// `turbulenceProperties` (empty when there are none).
 fn isph_only_note(scene: &Scene) -> String {
@@ -140,15 +150,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
             scene.gravity_m_s2[1]
         ),
     )?;
-    put(
-        "constant/turbulenceProperties",
-        format!(
-            "{}// laminar: the mud's apparent viscosity keeps the flow laminar on the mesh scale{}\n\
-             simulationType laminar;\n",
-            header("dictionary", "constant", "turbulenceProperties"),
-            isph_only_note(scene)
-        ),
-    )?;
+    put("constant/turbulenceProperties", turbulence_properties(scene))?;
     // a staircase bed is cut out of the blockMesh mesh by subsetMesh, which would try to map
     // fields of the uncut size, and createPatch would rewrite the fields' wall entries for the
     // split patches: the fields wait in 0.orig until the mesh is final
