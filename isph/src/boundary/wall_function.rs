@@ -168,16 +168,20 @@ pub fn friction(
     inp: &FrictionInputs,
 ) -> WallFriction {
     let nf = p.n_fluid;
-    // per fluid particle: its acceleration and the largest wall viscosity of its pairs
-    let rows: Vec<(Vec2, f64)> = (0..nf)
+    // per fluid particle: its acceleration, the largest wall viscosity of its pairs and, when
+    // the wall forces are asked for, each turbulent pair's force on it (wall particle, m_i a)
+    type Row = (Vec2, f64, Vec<(u32, Vec2)>);
+    let rows: Vec<Row> = (0..nf)
         .into_par_iter()
         .map(|i| {
-            let mut a = Vec2::zeros();
-            let mut mu_max = 0.0f64;
+            let (mut a, mut mu_max, mut forces) = (Vec2::zeros(), 0.0f64, Vec::new());
             for q in nb.range(i) {
                 if let Some((da, mu_w)) = pair_term(p, nb, ws, inp, i, q) {
                     a += da;
                     mu_max = mu_max.max(mu_w);
+                    if inp.wall_forces {
+                        forces.push((nb.j[q] - nf as u32, da * p.mass[i]));
+                    }
                 }
             }
             if let Some(w) = model.side_walls_width_m {
@@ -187,24 +191,26 @@ pub fn friction(
                     a -= inp.v[i] * (2.0 * us * us / (w * u));
                 }
             }
-            (a, mu_max)
+            (a, mu_max, forces)
         })
         .collect();
     let max_wall_viscosity = rows.iter().map(|r| r.1).fold(0.0, f64::max);
-    let accel: Vec<Vec2> = rows.into_iter().map(|r| r.0).collect();
-    let mut wall_force = Vec::new();
-    if inp.wall_forces {
-        // the in-plane walls' share, per wall particle: the same pair terms times the fluid
-        // particle's mass (the side walls' drag is no in-plane wall's)
-        wall_force = vec![Vec2::zeros(); p.n_wall()];
-        for i in 0..nf {
-            for q in nb.range(i) {
-                if let Some((da, _)) = pair_term(p, nb, ws, inp, i, q) {
-                    wall_force[nb.j[q] as usize - nf] += da * p.mass[i];
-                }
+    // the in-plane walls' share, per wall particle, summed in row order (the side walls' drag
+    // is no in-plane wall's)
+    let mut wall_force = if inp.wall_forces {
+        vec![Vec2::zeros(); p.n_wall()]
+    } else {
+        Vec::new()
+    };
+    let accel = rows
+        .into_iter()
+        .map(|(a, _, forces)| {
+            for (k, f) in forces {
+                wall_force[k as usize] += f;
             }
-        }
-    }
+            a
+        })
+        .collect();
     WallFriction {
         accel,
         wall_force,
