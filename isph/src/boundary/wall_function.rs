@@ -16,8 +16,8 @@
 //! part of a fluid-wall pair's Morris term (taken along the wall particle's normal) is replaced
 //! by the pair's share of the stress, -rho u_*^2 t (2 V_i V_j |grad_i W_ij . n|) with t the
 //! direction of U_t: the shares of a wall's pairs sum to its length (the kernel's flux through
-//! the wall line, half of it on the fluid side), so the wall carries rho u_*^2 per metre, as in
-//! the boundary-integral wall terms of Ferrand et al. (2013). u_* and y are the pair's (y the
+//! the wall line, half of it on the fluid side), so the wall carries rho u_*^2 per metre (a
+//! particle form of the boundary integrals of Ferrand et al. 2013). u_* and y are the pair's (y the
 //! fluid particle's distance from j's wall face, at least dx/2). The normal stress keeps the
 //! molecular viscosity. Explicit, from the velocities at the step's start, and only with the
 //! explicit viscous step (an implicit one would hold the replaced terms implicitly); the
