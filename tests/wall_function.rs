@@ -104,16 +104,9 @@ fn the_bed_stress_of_the_wall_function_is_the_log_laws() {
     // the viscous x-force of the fluid on the bed at t_end, per metre of bed (the pressure's
     // x-component on a flat bed is noise of the projection, +-0.5 N/m here)
     let bed = |dir: &std::path::Path| {
-        let text = std::fs::read_to_string(dir.join("wall_forces.csv")).unwrap();
-        let mut lines = text.lines();
-        let col = lines
-            .next()
-            .unwrap()
-            .split(',')
-            .position(|c| c == "wall0_seg0_viscous_fx_n_m")
-            .unwrap();
-        let last = lines.last().unwrap();
-        last.split(',').nth(col).unwrap().parse::<f64>().unwrap() / 0.2
+        let df = compare::table::read_csv(&dir.join("wall_forces.csv")).unwrap();
+        let fx = compare::table::f64_column(&df, "wall0_seg0_viscous_fx_n_m").unwrap();
+        fx.last().unwrap() / 0.2
     };
     let got = bed(&out);
     println!("bed stress {got:.3} Pa, the log law's {expected:.3} Pa at U1 = {u1:.4} m/s");
