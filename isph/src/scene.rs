@@ -245,7 +245,7 @@ impl Scene {
             if self.fluid.viscous_operator != crate::viscosity::config::ViscousOperator::Morris {
                 return Err(invalid(
                     "fluid.viscous_operator",
-                    "stress_divergence",
+                    self.fluid.viscous_operator.name(),
                     "\"morris\" with [wall_function] (its stress replaces the Morris operator's wall-pair terms)",
                 ));
             }
@@ -598,5 +598,44 @@ times_s = [0.05]
         }
         let e = err(&with("wall_velocity = \"tangential\"", "morris"));
         assert!(e.contains("tangential") && e.contains("shepard_tangential"), "{e}");
+        // the pair forms that keep the transpose term take pair rates and the pair mirror
+        for op in ["full_stress", "morris_transpose"] {
+            let s = Scene::from_toml_str(&with("pair_rate = \"secant\", wall_velocity = \"pair\"", op)).unwrap();
+            assert!(s.fluid.viscous_operator.is_pair_form(), "{op}");
+            assert_eq!(s.fluid.viscous_operator.name(), op);
+        }
+    }
+
+    #[test]
+    fn an_implicit_step_takes_a_pair_form_and_the_wall_function_only_morris() {
+        let hb = "rheology = { model = \"herschel_bulkley\", yield_stress_pa = 25.0, consistency_pa_sn = 0.07, index = 0.5 }";
+        let with = |op: &str, extra: &str| {
+            format!(
+                "{}{extra}",
+                MINIMAL.replace(
+                    "rheology = { model = \"inviscid\" }",
+                    &format!("{hb}\nviscous_operator = \"{op}\"")
+                )
+            )
+        };
+        // a yield stress makes the step implicit (auto)
+        for op in ["morris", "full_stress", "morris_transpose"] {
+            assert!(Scene::from_toml_str(&with(op, "")).is_ok(), "{op}");
+        }
+        let e = err(&with("stress_divergence", ""));
+        assert!(e.contains("fluid.viscous_operator") && e.contains("full_stress"), "{e}");
+        let newtonian = |op: &str| {
+            MINIMAL.replace(
+                "rheology = { model = \"inviscid\" }",
+                &format!(
+                    "rheology = {{ model = \"newtonian\", viscosity_pa_s = 1.0e-3 }}\nviscous_operator = \"{op}\""
+                ),
+            ) + "\n[wall_function]\n"
+        };
+        let e = err(&newtonian("morris_transpose"));
+        assert!(
+            e.contains("fluid.viscous_operator") && e.contains("morris_transpose"),
+            "{e}"
+        );
     }
 }

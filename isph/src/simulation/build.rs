@@ -102,7 +102,7 @@ pub fn describe(stages: &[Stage], viscous: Option<&ViscousModel>) -> Vec<String>
             (Stage::ViscousPredictor, Some(m)) => {
                 let mut parts = vec![
                     if m.implicit { "implicit" } else { "explicit" }.to_string(),
-                    format!("{:?}", m.operator).to_lowercase(),
+                    m.operator.name().to_string(),
                 ];
                 parts.extend(m.laws.iter().map(|l| law_name(l).to_string()));
                 if m.turbulence.is_some() {

@@ -81,6 +81,37 @@ pub enum ViscousOperator {
     /// implicit. The default.
     #[default]
     Morris,
+    /// The pair form of the full viscous stress (Espanol & Revenga 2003, Phys. Rev. E 67,
+    /// 026705, their central-force term): the Morris pair coefficient acting on
+    /// (d + 2) e_ij (e_ij . v_ij) instead of v_ij. Its continuum limit is
+    /// div(mu (grad v + grad v^T + I div v)), which for an incompressible flow is div(2 mu S)
+    /// with a variable mu too: it keeps the term grad mu . (grad v)^T that the Morris form
+    /// drops. Explicit or implicit (the implicit system couples the two components).
+    FullStress,
+    /// The Morris form plus the explicit term (1/rho) div(mu ((grad v)^T - I div v)) of the
+    /// step's start velocity, which makes the pair the full div(2 mu S) for a variable mu: how
+    /// interFoam splits the stress (`divDevRhoReff`: the Laplacian implicit, the transpose
+    /// explicit). The added term is the Eq. (23) sum over fluid neighbours only, so its traction
+    /// vanishes at walls and at the free surface. Explicit or implicit (the Morris part).
+    MorrisTranspose,
+}
+
+impl ViscousOperator {
+    /// Whether the operator works on pairs with one viscosity each (Morris and the full-stress
+    /// pair form), so that pair rates, the pair mirror and the implicit step apply.
+    pub fn is_pair_form(self) -> bool {
+        matches!(self, Self::Morris | Self::FullStress | Self::MorrisTranspose)
+    }
+
+    /// The scene's spelling (`fluid.viscous_operator`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::StressDivergence => "stress_divergence",
+            Self::Morris => "morris",
+            Self::FullStress => "full_stress",
+            Self::MorrisTranspose => "morris_transpose",
+        }
+    }
 }
 
 impl ViscositySettings {
@@ -88,14 +119,14 @@ impl ViscositySettings {
     /// after resolving `auto` (`Scene::viscosity_mode`).
     pub fn validate(&self, operator: ViscousOperator, mode: ViscosityMode) -> Result<(), SceneError> {
         solver_limits("numerics.viscosity", self.tolerance, self.max_iterations)?;
-        if mode == ViscosityMode::Implicit && operator != ViscousOperator::Morris {
+        if mode == ViscosityMode::Implicit && !operator.is_pair_form() {
             return Err(invalid(
                 "fluid.viscous_operator",
                 "\"stress_divergence\"",
-                "\"morris\" when the viscous step is implicit (numerics.viscosity.mode = \"implicit\", or \"auto\" with a yield stress or n < 1); Eq. (23) is explicit only",
+                "\"morris\" or \"full_stress\" when the viscous step is implicit (numerics.viscosity.mode = \"implicit\", or \"auto\" with a yield stress or n < 1); Eq. (23) is explicit only",
             ));
         }
-        if operator != ViscousOperator::Morris {
+        if !operator.is_pair_form() {
             if self.pair_rate != PairRate::Face {
                 return Err(invalid(
                     "numerics.viscosity.pair_rate",

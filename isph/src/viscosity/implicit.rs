@@ -125,6 +125,131 @@ pub fn assemble(
     }
 }
 
+/// The 2 x 2 block of a pair of the full-stress pair form (`ViscousOperator::FullStress`):
+/// a (d + 2) e e^T with e = r_ij / |r_ij| and d = 2, a the pair's dt c_ij.
+#[inline]
+fn full_stress_block(rij: Vec2, a: f64) -> [f64; 4] {
+    let r2 = rij.norm_squared();
+    let s = 4.0 * a / r2;
+    [
+        s * rij.x * rij.x,
+        s * rij.x * rij.y,
+        s * rij.y * rij.x,
+        s * rij.y * rij.y,
+    ]
+}
+
+/// The full-stress pair form's system (`ViscousOperator::FullStress`): the same pair
+/// coefficients as `assemble`, each acting on 4 e e^T (v_i - v_j), so the two components are
+/// coupled. Unknowns interleaved, (u_0, v_0, u_1, v_1, ...); one right-hand side. The matrix
+/// is I + dt L with x^T L x = sum over pairs of c_ij 4 (e . (x_i - x_j))^2 >= 0 (walls: the
+/// pair mirror adds (1 + r) times the block to the diagonal, the Shepard mirror its v_w to the
+/// right-hand side), so it is symmetric positive definite and CG applies.
+#[allow(clippy::too_many_arguments)]
+pub fn assemble_full_stress(
+    p: &Particles,
+    nb: &Neighbours,
+    v: &[Vec2],
+    pair_mu: &[f64],
+    eta: f64,
+    dt: f64,
+    start: &[Vec2],
+    ratios: &[f64],
+) -> (sparse::Csr, Vec<f64>) {
+    let nf = p.n_fluid;
+    let eta2 = eta * eta;
+    let multiphase = p.is_multiphase();
+    let m_ref = p.mass[0];
+    let chunks: Vec<(RowChunk, Vec<f64>)> = (0..nf.div_ceil(CHUNK))
+        .into_par_iter()
+        .map(|c| {
+            let rows = c * CHUNK..((c + 1) * CHUNK).min(nf);
+            let mut out = RowChunk::with_capacity(2 * rows.len(), 48);
+            let mut rhs = Vec::with_capacity(2 * rows.len());
+            let mut ex: Vec<(usize, f64)> = Vec::with_capacity(96);
+            let mut ey: Vec<(usize, f64)> = Vec::with_capacity(96);
+            for i in rows {
+                ex.clear();
+                ey.clear();
+                let mut diag = [1.0, 0.0, 0.0, 1.0];
+                let mut b = start[i];
+                for q in nb.range(i) {
+                    if nb.f[q] == 0.0 {
+                        continue;
+                    }
+                    let j = nb.j[q] as usize;
+                    let r2 = nb.rij[q].norm_squared();
+                    let c_ij =
+                        -p.mass[j] * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
+                    let blk = full_stress_block(nb.rij[q], dt * c_ij);
+                    diag.iter_mut().zip(&blk).for_each(|(d, e)| *d += e);
+                    if j < nf {
+                        ex.push((2 * j, -blk[0]));
+                        ex.push((2 * j + 1, -blk[1]));
+                        ey.push((2 * j, -blk[2]));
+                        ey.push((2 * j + 1, -blk[3]));
+                    } else {
+                        match ratios.get(q) {
+                            // pair mirror v_w = -r v_i: B (v_i - v_w) = (1 + r) B v_i
+                            Some(r) if !r.is_nan() => diag.iter_mut().zip(&blk).for_each(|(d, e)| *d += e * r),
+                            _ => b += Vec2::new(blk[0] * v[j].x + blk[1] * v[j].y, blk[2] * v[j].x + blk[3] * v[j].y),
+                        }
+                    }
+                }
+                if multiphase {
+                    let s = p.mass[i] / m_ref;
+                    ex.iter_mut().chain(ey.iter_mut()).for_each(|e| e.1 *= s);
+                    diag.iter_mut().for_each(|d| *d *= s);
+                    b *= s;
+                }
+                ex.push((2 * i, diag[0]));
+                ex.push((2 * i + 1, diag[1]));
+                ey.push((2 * i, diag[2]));
+                ey.push((2 * i + 1, diag[3]));
+                out.push_row(&mut ex);
+                out.push_row(&mut ey);
+                rhs.push(b.x);
+                rhs.push(b.y);
+            }
+            (out, rhs)
+        })
+        .collect();
+    let mut rhs = Vec::with_capacity(2 * nf);
+    let mut rows = Vec::with_capacity(chunks.len());
+    for (c, b) in chunks {
+        rows.push(c);
+        rhs.extend(b);
+    }
+    (sparse::join(2 * nf, rows), rhs)
+}
+
+/// The preconditioner of `kind` for a viscous matrix (AMG's V-cycle is symmetric for a
+/// symmetric matrix, so CG may use it).
+fn preconditioner(m: &sparse::Csr, kind: PreconditionerKind) -> Preconditioner {
+    match resolve(kind, m.rows()) {
+        PreconditionerKind::Jacobi => Preconditioner::jacobi(m),
+        PreconditionerKind::Amg => {
+            crate::amg::Amg::new(m).map_or_else(|| Preconditioner::jacobi(m), Preconditioner::Amg)
+        }
+        _ => Ilu0::new(m).map_or_else(|| Preconditioner::jacobi(m), Preconditioner::Ilu0),
+    }
+}
+
+/// Solves `assemble_full_stress`'s system by CG from `start`; returns the fluid velocities.
+pub fn solve_full_stress(
+    matrix: &sparse::Csr,
+    rhs: &[f64],
+    start: &[Vec2],
+    kind: PreconditionerKind,
+    tol: f64,
+    max_iter: usize,
+) -> (Vec<Vec2>, SolveReport) {
+    let pre = preconditioner(matrix, kind);
+    let mut x: Vec<f64> = start.iter().flat_map(|v| [v.x, v.y]).collect();
+    let rep = krylov::cg(matrix, rhs, &mut x, &pre, tol, max_iter);
+    (x.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect(), rep)
+}
+
 /// Solves the system for both components, starting from `start`; returns the new fluid
 /// velocities and one report (iterations summed over the components, the worse residual).
 pub fn solve(
@@ -134,15 +259,7 @@ pub fn solve(
     tol: f64,
     max_iter: usize,
 ) -> (Vec<Vec2>, SolveReport) {
-    let m = &sys.matrix;
-    let pre = match resolve(kind, m.rows()) {
-        PreconditionerKind::Jacobi => Preconditioner::jacobi(m),
-        // the V-cycle is symmetric for a symmetric matrix, so CG may use it
-        PreconditionerKind::Amg => {
-            crate::amg::Amg::new(m).map_or_else(|| Preconditioner::jacobi(m), Preconditioner::Amg)
-        }
-        _ => Ilu0::new(m).map_or_else(|| Preconditioner::jacobi(m), Preconditioner::Ilu0),
-    };
+    let pre = preconditioner(&sys.matrix, kind);
     let mut x: Vec<f64> = start.iter().map(|v| v.x).collect();
     let mut y: Vec<f64> = start.iter().map(|v| v.y).collect();
     let [rx, ry] = krylov::cg_pair(

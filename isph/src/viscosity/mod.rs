@@ -17,7 +17,9 @@ pub mod config;
 pub mod implicit;
 pub mod operators;
 
-pub use operators::{morris, pair_gradient, shear_rate, stress_divergence, velocity_gradients};
+pub use operators::{
+    morris, pair_difference, pair_gradient, shear_rate, stress_divergence, transpose_term, velocity_gradients,
+};
 
 use crate::boundary::wall_function::{self, FrictionInputs, WallFunction};
 use crate::boundary::{WallState, WallVelocity, Walls};
@@ -125,8 +127,12 @@ impl ViscousModel {
     fn gradient_rows(&self, p: &Particles) -> usize {
         match self.operator {
             ViscousOperator::StressDivergence => p.len(),
-            ViscousOperator::Morris if self.all_newtonian() && self.turbulence.is_none() => 0,
-            ViscousOperator::Morris => p.n_fluid,
+            ViscousOperator::Morris | ViscousOperator::FullStress
+                if self.all_newtonian() && self.turbulence.is_none() =>
+            {
+                0
+            }
+            ViscousOperator::Morris | ViscousOperator::FullStress | ViscousOperator::MorrisTranspose => p.n_fluid,
         }
     }
 
@@ -187,7 +193,9 @@ impl ViscousModel {
         });
         let pair_mu = match self.operator {
             ViscousOperator::StressDivergence => Vec::new(),
-            ViscousOperator::Morris => self.pair_viscosities(p, nb, v, grads, &mu, mu_t.as_deref(), ratios),
+            ViscousOperator::Morris | ViscousOperator::FullStress | ViscousOperator::MorrisTranspose => {
+                self.pair_viscosities(p, nb, v, grads, &mu, mu_t.as_deref(), ratios)
+            }
         };
         ViscousFields {
             mu,
@@ -314,6 +322,10 @@ impl ViscousModel {
                 .zip(f.accel.par_iter())
                 .for_each(|(s, a)| *s += a * dt);
         }
+        if self.operator == ViscousOperator::MorrisTranspose {
+            let a = transpose_term(p, nb, &grads, &fields.mu);
+            start.par_iter_mut().zip(a.par_iter()).for_each(|(s, a)| *s += a * dt);
+        }
         let max_wall_viscosity = friction.as_ref().map_or(0.0, |f| f.max_wall_viscosity);
         let add_friction = |mut force: Vec<Vec2>| {
             if let Some(f) = friction.as_ref().filter(|f| !f.wall_force.is_empty()) {
@@ -333,8 +345,14 @@ impl ViscousModel {
                 v
             };
             let t = std::time::Instant::now();
-            let sys = implicit::assemble(p, nb, &v, &fields.pair_mu, self.eta_m, dt, &start, &ratios);
-            let (vstar, rep) = implicit::solve(&sys, &start, self.preconditioner, self.tolerance, self.max_iterations);
+            let (vstar, rep) = if self.operator == ViscousOperator::FullStress {
+                let (m, b) =
+                    implicit::assemble_full_stress(p, nb, &v, &fields.pair_mu, self.eta_m, dt, &start, &ratios);
+                implicit::solve_full_stress(&m, &b, &start, self.preconditioner, self.tolerance, self.max_iterations)
+            } else {
+                let sys = implicit::assemble(p, nb, &v, &fields.pair_mu, self.eta_m, dt, &start, &ratios);
+                implicit::solve(&sys, &start, self.preconditioner, self.tolerance, self.max_iterations)
+            };
             let wall_force = add_friction(self.wall_pair_forces(p, nb, &v, &vstar, &fields, &ratios));
             return ViscousStep {
                 vstar,
@@ -347,7 +365,10 @@ impl ViscousModel {
         }
         let a = match self.operator {
             ViscousOperator::StressDivergence => stress_divergence(p, nb, &grads, &fields.mu),
-            ViscousOperator::Morris => morris(p, nb, &v, &fields.pair_mu, self.eta_m, &ratios),
+            ViscousOperator::Morris | ViscousOperator::MorrisTranspose => {
+                morris(p, nb, &v, &fields.pair_mu, self.eta_m, &ratios, false)
+            }
+            ViscousOperator::FullStress => morris(p, nb, &v, &fields.pair_mu, self.eta_m, &ratios, true),
         };
         let vstar = start.par_iter().zip(a.par_iter()).map(|(s, a)| s + a * dt).collect();
         let wall_force = add_friction(self.wall_pair_forces(p, nb, &v, &v[..nf], &fields, &ratios));
@@ -400,7 +421,8 @@ impl ViscousModel {
                     Some(r) if !r.is_nan() => -ui * *r,
                     _ => v[j],
                 };
-                on_fluid[j - nf] += (vw - ui) * (c * p.mass[i]);
+                let full = self.operator == ViscousOperator::FullStress;
+                on_fluid[j - nf] += pair_difference(vw - ui, nb.rij[q], full) * (c * p.mass[i]);
             }
         }
         on_fluid

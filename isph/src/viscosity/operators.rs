@@ -83,6 +83,41 @@ pub fn stress_divergence(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>],
         .collect()
 }
 
+/// The explicit transpose term of `ViscousOperator::MorrisTranspose`,
+///
+///   a_i = sum_{j fluid} m_j (T_i / rho_i^2 + T_j / rho_j^2) . grad_i W_ij,
+///   T = mu ((grad v)^T - I tr(grad v)),
+///
+/// the Eq. (23) sum over fluid neighbours only (a missing neighbour counts as T_j = -T_i, so the
+/// term carries no traction across a wall or the free surface: at a no-slip wall
+/// (grad v)^T . n = grad v_n = 0). For a constant mu its continuum limit vanishes
+/// (div (grad v)^T = grad div v); `mu` the particle viscosities [Pa s].
+pub fn transpose_term(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>], mu: &[f64]) -> Vec<Vec2> {
+    let nf = p.n_fluid;
+    let t: Vec<Matrix2<f64>> = grads[..nf]
+        .par_iter()
+        .zip(mu[..nf].par_iter())
+        .map(|(g, mu)| (g.transpose() - Matrix2::identity() * g.trace()) * *mu)
+        .collect();
+    (0..nf)
+        .into_par_iter()
+        .map(|i| {
+            let ri = p.density[i];
+            let ti = t[i] / (ri * ri);
+            let mut a = Vec2::zeros();
+            for q in nb.range(i) {
+                let j = nb.j[q] as usize;
+                if j >= nf {
+                    continue;
+                }
+                let rj = p.density[j];
+                a += (ti + t[j] / (rj * rj)) * (nb.rij[q] * (nb.f[q] * p.mass[j]));
+            }
+            a
+        })
+        .collect()
+}
+
 /// Viscous acceleration in the form of Morris, Fox & Zhu (1997, Eq. 29), a Laplacian of the
 /// velocity, with one viscosity per pair, `pair_mu[q]` for pair q of the neighbour list (Morris
 /// et al. use (mu_i + mu_j) / 2; see `pair_viscosities` for the one used here):
@@ -92,7 +127,19 @@ pub fn stress_divergence(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>],
 /// Its stencil is compact, so it damps the two-spacing velocity mode that the double sum of
 /// Eqs. (23)-(24) leaves alone (measured: a row-to-row oscillation of 12 % of u_max near the
 /// walls of start-up Poiseuille flow after 0.11 s with Eq. 23, none with this form).
-pub fn morris(p: &Particles, nb: &Neighbours, v: &[Vec2], pair_mu: &[f64], eta: f64, ratios: &[f64]) -> Vec<Vec2> {
+///
+/// With `full` the pair term acts on `pair_difference(v_i - v_j, r_ij, true)`, the full-stress
+/// pair form (`ViscousOperator::FullStress`).
+#[allow(clippy::too_many_arguments)]
+pub fn morris(
+    p: &Particles,
+    nb: &Neighbours,
+    v: &[Vec2],
+    pair_mu: &[f64],
+    eta: f64,
+    ratios: &[f64],
+    full: bool,
+) -> Vec<Vec2> {
     let eta2 = eta * eta;
     (0..p.n_fluid)
         .into_par_iter()
@@ -102,11 +149,30 @@ pub fn morris(p: &Particles, nb: &Neighbours, v: &[Vec2], pair_mu: &[f64], eta: 
                 let j = nb.j[q] as usize;
                 let r2 = nb.rij[q].norm_squared();
                 let c = p.mass[j] * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
-                a += (v[i] - neighbour_velocity(v, i, j, q, ratios)) * c;
+                a += pair_difference(v[i] - neighbour_velocity(v, i, j, q, ratios), nb.rij[q], full) * c;
             }
             a
         })
         .collect()
+}
+
+/// The velocity difference v_ij = v_i - v_j a pair term acts on: v_ij itself (Morris), or with
+/// `full` (d + 2) e (e . v_ij), d = 2, e = r_ij / |r_ij|, the central-force term of Espanol &
+/// Revenga (2003), whose continuum limit with the pair viscosity is
+/// div(mu (grad v + grad v^T + I div v)) (the isotropic fourth moment of the kernel gives the
+/// gradient, its transpose and the trace with equal weights; the Morris form is the gradient
+/// alone).
+#[inline]
+pub fn pair_difference(dv: Vec2, rij: Vec2, full: bool) -> Vec2 {
+    if !full {
+        return dv;
+    }
+    let r2 = rij.norm_squared();
+    if r2 > 0.0 {
+        rij * (4.0 * rij.dot(&dv) / r2)
+    } else {
+        Vec2::zeros()
+    }
 }
 
 /// The pair velocity gradient of fluid particle i and neighbour j, from the mean of the
@@ -158,7 +224,65 @@ pub fn pair_gradient(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernel::{Kernel, KernelKind};
     use approx::assert_relative_eq;
+
+    /// A rigid rotation v = Omega (-y, x) has no strain, so div(2 mu S) = 0 for any viscosity
+    /// field. With mu = mu0 (1 + x / L) the Morris form, div(mu grad v), gives the spurious
+    /// (1/rho) dmu/dx dv/dx = (0, Omega mu0 / (rho L)); the transpose term gives its negative,
+    /// so Morris + transpose (`ViscousOperator::MorrisTranspose`) is free of it. Interior of
+    /// a 40 x 40 lattice (no walls, more than a support from the edges), pair viscosity the
+    /// mean of the two particles'.
+    #[test]
+    fn transpose_term_cancels_the_morris_forms_spurious_force_on_a_rotation() {
+        let (n, dx, rho, omega, mu0, l) = (40usize, 1e-3, 1000.0, 2.0, 0.5, 0.02);
+        let kernel = Kernel::new(KernelKind::CubicSpline, 1.3 * dx);
+        let pos: Vec<Vec2> = (0..n * n)
+            .map(|k| Vec2::new((k % n) as f64 * dx - 0.02, (k / n) as f64 * dx - 0.02))
+            .collect();
+        let m = pos.len();
+        let vel: Vec<Vec2> = pos.iter().map(|r| Vec2::new(-r.y, r.x) * omega).collect();
+        let p = Particles {
+            n_fluid: m,
+            pos: pos.clone(),
+            vel: vel.clone(),
+            pressure: vec![0.0; m],
+            kernel_density: vec![rho; m],
+            density: vec![rho; m],
+            free_surface: vec![false; m],
+            phase: vec![0; m],
+            mass: vec![rho * dx * dx; m],
+            rest_density: vec![rho; m],
+            n_phases: 1,
+        };
+        let nb = crate::neighbours::build(&p.pos, m, &kernel, None);
+        let mu: Vec<f64> = pos.iter().map(|r| mu0 * (1.0 + r.x / l)).collect();
+        let mut pair_mu = vec![0.0; nb.start[m]];
+        nb.for_each_pair(&mut pair_mu, m, |i, q, v| *v = 0.5 * (mu[i] + mu[nb.j[q] as usize]));
+        let grads = velocity_gradients(&p, &nb, &vel, m, &[]);
+        let a_m = morris(&p, &nb, &vel, &pair_mu, 0.1 * 1.3 * dx, &[], false);
+        let a_t = transpose_term(&p, &nb, &grads, &mu);
+        let a_f = morris(&p, &nb, &vel, &pair_mu, 0.1 * 1.3 * dx, &[], true);
+        let spurious = omega * mu0 / (rho * l);
+        let inner = |r: &Vec2| r.x.abs() < 0.012 && r.y.abs() < 0.012;
+        for i in (0..m).filter(|&i| inner(&pos[i])) {
+            // the lattice's sums are exact for linear fields up to eta^2 / r^2 (1 %) in Morris
+            assert_relative_eq!(a_m[i].y, spurious, max_relative = 0.02);
+            assert!(a_m[i].x.abs() < 0.02 * spurious, "{}", a_m[i].x);
+            // the sum: measured 2.1 % of the spurious force, what the lattice's kernel moments
+            // and the Morris form's eta^2 leave (each about 1 %); bound 4 %, against 100 %
+            // without the term
+            let sum = a_m[i] + a_t[i];
+            assert!(sum.norm() < 0.04 * spurious, "particle {i}: {sum:?} against {spurious}");
+            // the full-stress pair form's limit, div(mu (grad v + grad v^T + I div v)), is 0
+            // here too; the same bound
+            assert!(
+                a_f[i].norm() < 0.04 * spurious,
+                "full stress, particle {i}: {:?}",
+                a_f[i]
+            );
+        }
+    }
 
     /// Simple shear u = s y whose particle gradients are smeared to 1.3 s (as a kernel smooths a
     /// curved profile): the face rate of an inclined pair keeps part of the smeared value, the
