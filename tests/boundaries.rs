@@ -120,6 +120,7 @@ fn shifting_keeps_the_dam_break_front_and_the_mass() {
     s.shifting = Some(isph::scene::Shifting {
         coefficient: 2.0,
         max_shift_over_dx: 0.2,
+        surface_band: false,
     });
     let out = scratch("shifting");
     let (sum, sim) = run_with(s, &out, true).unwrap();

@@ -128,7 +128,8 @@ impl Summary {
                     crate::timestep::TimeStep::Adaptive { viscous_number, .. } => viscous_number,
                     crate::timestep::TimeStep::Fixed { .. } => crate::timestep::DEFAULT_VISCOUS_NUMBER,
                 };
-                number * sim.kernel.h * sim.kernel.h / nu_seen.max(1e-300)
+                let stiffness = sim.viscous.as_ref().map_or(1.0, |v| v.operator.explicit_stiffness());
+                number * sim.kernel.h * sim.kernel.h / (nu_seen * stiffness).max(1e-300)
             }),
             mean_viscous_iterations: st.viscous_iterations_sum as f64 / steps as f64,
             max_viscous_iterations: st.viscous_iterations_max,

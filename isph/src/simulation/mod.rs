@@ -430,8 +430,13 @@ impl Simulation {
             h: self.kernel.h,
             v_max: diagnostics::max_speed(&self.particles),
             a_max: self.last_a_max,
-            // the explicit viscous limit, from the largest viscosity of the last step
-            nu_max: self.viscous.as_ref().filter(|v| !v.implicit).map(|_| self.last_nu_max),
+            // the explicit viscous limit, from the largest viscosity of the last step, times
+            // the operator's stiffness against the Morris form's (2 for div(2 mu S))
+            nu_max: self
+                .viscous
+                .as_ref()
+                .filter(|v| !v.implicit)
+                .map(|v| self.last_nu_max * v.operator.explicit_stiffness()),
         }
     }
 

@@ -239,15 +239,7 @@ fn shift(sim: &mut Simulation, st: &mut StepState) {
     let p = &sim.particles;
     let nf = p.n_fluid;
     let dx = sim.scene.numerics.dx_m;
-    let ds = shifting::shifts(
-        p,
-        &nb1,
-        &sim.kernel,
-        dx,
-        st.dt,
-        sh.coefficient,
-        sh.max_shift_over_dx * dx,
-    );
+    let ds = shifting::shifts(p, &nb1, &sim.kernel, dx, st.dt, &sh);
     let mut r: Vec<Vec2> = (0..nf).map(|i| p.pos[i] + ds[i]).collect();
     // first-order velocity correction v += (grad v) dr, walls mirrored as for viscosity
     let vv = crate::boundary::adami2012::viscous_velocities(

@@ -103,6 +103,18 @@ impl ViscousOperator {
         matches!(self, Self::Morris | Self::FullStress | Self::MorrisTranspose)
     }
 
+    /// The largest eigenvalue of the operator against the Morris form's for the same viscosity,
+    /// which divides the explicit step's viscous limit: 1 for the Morris form and Eq. (23); 2
+    /// for the forms of div(2 mu S), which act on an irrotational velocity as 2 mu lap v (grad
+    /// div v = lap v there). Measured: the mud dam break under the explicit step with the
+    /// transpose term at the Morris form's limit blew up at step 21 (47 m/s at t = 0.44 ms).
+    pub fn explicit_stiffness(self) -> f64 {
+        match self {
+            Self::StressDivergence | Self::Morris => 1.0,
+            Self::FullStress | Self::MorrisTranspose => 2.0,
+        }
+    }
+
     /// The scene's spelling (`fluid.viscous_operator`).
     pub fn name(self) -> &'static str {
         match self {

@@ -19,6 +19,7 @@ use crate::neighbours::Neighbours;
 use crate::particles::Particles;
 use crate::pressure::config::PreconditionerKind;
 use crate::sparse::{self, RowChunk};
+use crate::viscosity::operators::morris_coefficient;
 use rayon::prelude::*;
 
 const CHUNK: usize = 512;
@@ -80,10 +81,8 @@ pub fn assemble(
                         continue; // a pair at the support's edge (dW/dr = 0) adds no entry
                     }
                     let j = nb.j[q] as usize;
-                    let r2 = nb.rij[q].norm_squared();
                     // c_ij >= 0 (f = (dW/dr)/r <= 0)
-                    let c_ij =
-                        -p.mass[j] * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
+                    let c_ij = -morris_coefficient(p, nb, i, q, pair_mu[q], eta2);
                     let a = dt * c_ij;
                     diag += a;
                     if j < nf {
@@ -178,9 +177,7 @@ pub fn assemble_full_stress(
                         continue;
                     }
                     let j = nb.j[q] as usize;
-                    let r2 = nb.rij[q].norm_squared();
-                    let c_ij =
-                        -p.mass[j] * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
+                    let c_ij = -morris_coefficient(p, nb, i, q, pair_mu[q], eta2);
                     let blk = full_stress_block(nb.rij[q], dt * c_ij);
                     diag.iter_mut().zip(&blk).for_each(|(d, e)| *d += e);
                     if j < nf {

@@ -415,8 +415,7 @@ impl ViscousModel {
                     Some(&m) => m,
                     None => 0.5 * (fields.mu[i] + fields.mu[j]),
                 };
-                let r2 = nb.rij[q].norm_squared();
-                let c = -p.mass[j] * 2.0 * mu / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
+                let c = -operators::morris_coefficient(p, nb, i, q, mu, eta2);
                 let vw = match ratios.get(q) {
                     Some(r) if !r.is_nan() => -ui * *r,
                     _ => v[j],

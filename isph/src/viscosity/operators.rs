@@ -83,6 +83,19 @@ pub fn stress_divergence(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>],
         .collect()
 }
 
+/// The Morris pair coefficient of pair q of fluid particle i [1/s],
+///
+///   m_j 2 mu / (rho_i rho_j) (r_ij . grad_i W_ij) / (r_ij^2 + eta^2) <= 0,
+///
+/// so that the pair's acceleration is c (v_i - v_j); `eta2` = eta^2 [m^2]. The implicit system,
+/// the wall loads and the wall function take its negative, c_ij >= 0.
+#[inline]
+pub fn morris_coefficient(p: &Particles, nb: &Neighbours, i: usize, q: usize, mu: f64, eta2: f64) -> f64 {
+    let j = nb.j[q] as usize;
+    let r2 = nb.rij[q].norm_squared();
+    p.mass[j] * 2.0 * mu / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2)
+}
+
 /// The explicit transpose term of `ViscousOperator::MorrisTranspose`,
 ///
 ///   a_i = sum_{j fluid} m_j (T_i / rho_i^2 + T_j / rho_j^2) . grad_i W_ij,
@@ -147,8 +160,7 @@ pub fn morris(
             let mut a = Vec2::zeros();
             for q in nb.range(i) {
                 let j = nb.j[q] as usize;
-                let r2 = nb.rij[q].norm_squared();
-                let c = p.mass[j] * 2.0 * pair_mu[q] / (p.density[i] * p.density[j]) * nb.f[q] * r2 / (r2 + eta2);
+                let c = morris_coefficient(p, nb, i, q, pair_mu[q], eta2);
                 a += pair_difference(v[i] - neighbour_velocity(v, i, j, q, ratios), nb.rij[q], full) * c;
             }
             a
