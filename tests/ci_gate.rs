@@ -109,9 +109,9 @@ fn scale_rheology(s: &mut Scene, yield_factor: f64) {
 }
 
 /// The tank's walls (bed and end walls, one polyline) free-slip instead of no-slip, as a wall
-/// condition dropped from the viscous term would make them: gate_regular 3.27 / 4.64 mm (limit
-/// 3.4 mm at 0.19 s), dambreak_mud 8.2 / 17.1 / 32.5 % of the travel (limit 6 %), its overlap
-/// 0.845 at 0.6 s (limit 0.9).
+/// condition dropped from the viscous term would make them (2026-12-18, the scenes' transpose
+/// term): gate_regular 2.19 / 3.44 mm at 0.12 / 0.19 s (limit 3.0 mm at 0.19 s), dambreak_mud
+/// 2.4 / 11.6 / 26.9 % of the travel (limit 6 %), its overlap 0.867 at 0.6 s (limit 0.9).
 #[test]
 fn the_gate_catches_a_free_slip_bed() {
     for file in ["gate_regular.toml", "dambreak_mud.toml"] {
@@ -135,9 +135,12 @@ fn the_gate_catches_a_free_slip_bed() {
 }
 
 /// The yield stress 30 % low (17.5 instead of 25 Pa), a units or regularisation slip in the
-/// rheology, against the VOF references with the scene's own law (2026-12-17): gate_regular
-/// 4.36 / 3.98 mm at 0.12 / 0.19 s (limits 4.0 / 3.4 mm), dambreak_mud 7.8 / 8.8 % of the travel at 0.4 / 0.6 s (limit
-/// 6 %); at 0.2 s it stays under the limit (it tripped there, 6.4 %, against the capped VOF).
+/// rheology, against the VOF references with the scene's own law (2026-12-18, the scenes'
+/// transpose term): gate_regular 3.23 / 2.91 mm at 0.12 / 0.19 s (limits 2.6 / 3.0 mm),
+/// dambreak_mud 1.7 / 5.4 / 6.8 % of the travel at 0.2 / 0.4 / 0.6 s (limit 6 %). The coarse
+/// ISPH front lies behind the VOF's with the transpose term, so a weaker mud first runs toward
+/// it: the fault shows at 0.6 s. (With the Morris form alone: 4.36 / 3.98 mm, 7.8 / 8.8 % at
+/// 0.4 / 0.6 s.)
 #[test]
 fn the_gate_catches_a_yield_stress_30_percent_low() {
     for file in ["gate_regular.toml", "dambreak_mud.toml"] {
@@ -146,22 +149,17 @@ fn the_gate_catches_a_yield_stress_30_percent_low() {
         let rows = gate("yield-30", s);
         assert_completed(file, &rows);
         if file == "gate_regular.toml" {
-            assert_trips(file, &rows, "gate_regular", "surface_rms", &[0.19]);
+            assert_trips(file, &rows, "gate_regular", "surface_rms", &[0.12]);
         } else {
-            assert_trips(
-                file,
-                &rows,
-                "dambreak_mud",
-                "isoline_front_error_of_travel",
-                &[0.4, 0.6],
-            );
+            assert_trips(file, &rows, "dambreak_mud", "isoline_front_error_of_travel", &[0.6]);
         }
     }
 }
 
 /// The yield stress lost (tau_B = 0, the mud a shear-thinning power-law fluid) on the scene
-/// the two faults above do not trip, gate_submerged: 4.79 / 5.35 mm at 0.12 / 0.19 s (limit
-/// 4.0 mm; 6.2 / 7.6 mm against 6.5 mm on the square lattice).
+/// the two faults above do not trip, gate_submerged: 4.77 / 5.24 mm at 0.12 / 0.19 s (limit
+/// 3.5 mm; 2026-12-18, the scenes' transpose term; 4.79 / 5.35 mm against 4.0 mm with the Morris
+/// form alone).
 #[test]
 fn the_gate_catches_a_lost_yield_stress() {
     let mut s = scene("gate_submerged.toml");

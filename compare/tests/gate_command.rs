@@ -138,7 +138,7 @@ fn bad_input_exits_2_naming_it() {
     let dir = scratch("bad");
     let shipped = std::fs::read_to_string(data().join("gate_limits.toml")).unwrap();
     let bad = dir.join("limits.toml");
-    std::fs::write(&bad, shipped.replacen("limit = 0.0034", "limit = -0.0034", 1)).unwrap();
+    std::fs::write(&bad, shipped.replacen("limit = 0.003\n", "limit = -0.003\n", 1)).unwrap();
     let out = dir.join("out");
     let o = gate(&["--limits", path(&bad), "--out", path(&out)]);
     let stderr = String::from_utf8_lossy(&o.stderr);
@@ -148,7 +148,7 @@ fn bad_input_exits_2_naming_it() {
         "{stderr}"
     );
     assert!(
-        stderr.contains(".limit: -0.0034") && stderr.contains("a finite number >= 0"),
+        stderr.contains(".limit: -0.003") && stderr.contains("a finite number >= 0"),
         "{stderr}"
     );
     assert!(!out.join("gate.md").exists(), "nothing is run or written");

@@ -139,13 +139,13 @@ mod tests {
     /// (a Newtonian scene no Herschel-Bulkley law or LES, a single-phase one no wall density, a
     /// scene without `[shifting]` no shifting). A new shipped scene needs its line here.
     const SHIPPED: [(&str, &str); 23] = [
-        ("dambreak_mud.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
+        ("dambreak_mud.toml", "neighbours_start -> viscous_predictor (implicit, morris_transpose, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("dambreak_mud_arrest.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("dambreak_water_ko.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries"),
         ("dambreak_water_lobovsky.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("dambreak_water_mm.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries"),
-        ("gate_regular.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
-        ("gate_submerged.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
+        ("gate_regular.toml", "neighbours_start -> viscous_predictor (implicit, morris_transpose, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
+        ("gate_submerged.toml", "neighbours_start -> viscous_predictor (implicit, morris_transpose, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("hydrostatic.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries"),
         ("multiphase/landslide.toml", "neighbours_start -> viscous_predictor (implicit, morris, newtonian, herschel_bulkley) -> drift -> neighbours -> wall_rest_density -> density_and_surface -> projection -> corrector (hu_adams_2006) -> boundaries -> shifting"),
         ("multiphase/landslide_small.toml", "neighbours_start -> viscous_predictor (implicit, morris, newtonian, herschel_bulkley) -> drift -> neighbours -> wall_rest_density -> density_and_surface -> projection -> corrector (hu_adams_2006) -> boundaries -> shifting"),
