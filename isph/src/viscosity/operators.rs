@@ -58,6 +58,34 @@ pub fn shear_rate(g: &Matrix2<f64>) -> f64 {
     (2.0 * (s[(0, 0)].powi(2) + s[(1, 1)].powi(2) + 2.0 * s[(0, 1)].powi(2))).sqrt()
 }
 
+/// The symmetric SPH divergence of a tensor field, Eq. (23)'s sum, for every fluid particle:
+///
+///   a_i = sum_j m_j (T_i / rho_i^2 + T_j / rho_j^2) . grad_i W_ij,
+///
+/// over every neighbour, or with `fluid_only` over fluid neighbours alone (`t` then needs the
+/// fluid rows only).
+fn tensor_divergence(p: &Particles, nb: &Neighbours, t: &[Matrix2<f64>], fluid_only: bool) -> Vec<Vec2> {
+    let nf = p.n_fluid;
+    (0..nf)
+        .into_par_iter()
+        .map(|i| {
+            let ri = p.density[i];
+            let ti = t[i] / (ri * ri);
+            let mut a = Vec2::zeros();
+            for q in nb.range(i) {
+                let j = nb.j[q] as usize;
+                if fluid_only && j >= nf {
+                    continue;
+                }
+                let rj = p.density[j];
+                let tij = ti + t[j] / (rj * rj);
+                a += tij * (nb.rij[q] * (nb.f[q] * p.mass[j]));
+            }
+            a
+        })
+        .collect()
+}
+
 /// Viscous acceleration (1/rho) div tau of every fluid particle, Eq. (23), for the dynamic
 /// viscosity `mu[i]` [Pa s] of every particle (walls included).
 pub fn stress_divergence(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>], mu: &[f64]) -> Vec<Vec2> {
@@ -66,21 +94,7 @@ pub fn stress_divergence(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>],
         .zip(mu.par_iter())
         .map(|(g, mu)| (g + g.transpose()) * *mu)
         .collect();
-    (0..p.n_fluid)
-        .into_par_iter()
-        .map(|i| {
-            let ri = p.density[i];
-            let ti = tau[i] / (ri * ri);
-            let mut a = Vec2::zeros();
-            for q in nb.range(i) {
-                let j = nb.j[q] as usize;
-                let rj = p.density[j];
-                let t = ti + tau[j] / (rj * rj);
-                a += t * (nb.rij[q] * (nb.f[q] * p.mass[j]));
-            }
-            a
-        })
-        .collect()
+    tensor_divergence(p, nb, &tau, false)
 }
 
 /// The Morris pair coefficient of pair q of fluid particle i [1/s],
@@ -112,23 +126,7 @@ pub fn transpose_term(p: &Particles, nb: &Neighbours, grads: &[Matrix2<f64>], mu
         .zip(mu[..nf].par_iter())
         .map(|(g, mu)| (g.transpose() - Matrix2::identity() * g.trace()) * *mu)
         .collect();
-    (0..nf)
-        .into_par_iter()
-        .map(|i| {
-            let ri = p.density[i];
-            let ti = t[i] / (ri * ri);
-            let mut a = Vec2::zeros();
-            for q in nb.range(i) {
-                let j = nb.j[q] as usize;
-                if j >= nf {
-                    continue;
-                }
-                let rj = p.density[j];
-                a += (ti + t[j] / (rj * rj)) * (nb.rij[q] * (nb.f[q] * p.mass[j]));
-            }
-            a
-        })
-        .collect()
+    tensor_divergence(p, nb, &t, true)
 }
 
 /// Viscous acceleration in the form of Morris, Fox & Zhu (1997, Eq. 29), a Laplacian of the
