@@ -119,7 +119,15 @@ impl Law {
                 };
                 // the power part turns Newtonian below gamma_dot = 1/m, as the yield part does
                 let power_part = if n < 1.0 {
-                    power(g).min(k * m_s.powf(1.0 - n))
+                    // from gamma_dot = 2/m on the cap K m^(1-n) is at least 2^(1-n) > 1.0007 times
+                    // K gamma_dot^(n-1), so the minimum is the latter, to the bit, without the
+                    // cap's pow (half the pow calls of the mud's pair viscosities)
+                    let p = power(g);
+                    if n < 0.999 && x > 2.0 {
+                        p
+                    } else {
+                        p.min(k * m_s.powf(1.0 - n))
+                    }
                 } else {
                     power(g)
                 };
