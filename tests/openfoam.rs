@@ -444,8 +444,48 @@ fn a_tank_at_rest_gives_hydrostatic_probes_and_wall_forces() {
     if !openfoam_available("a_tank_at_rest_gives_hydrostatic_probes_and_wall_forces") {
         return;
     }
-    let s = Scene::from_toml_str(
-        r#"
+    let s = Scene::from_toml_str(TANK_LOADS).unwrap();
+    check_tank_loads(&s, "ofrun-tank-loads");
+}
+
+/// The same tank with a start phase (`vof.start_max_dt_s`, to 0.12 s, rounded up to the write
+/// time 0.15 s): the run restarts from it and gives the same history rows, read across both
+/// runs' function-object files, and the same hydrostatic loads; its summary counts both runs'
+/// steps. `openfoam_cases sample` on the finished case writes the files `run` wrote.
+#[test]
+fn a_run_restarted_after_its_start_phase_gives_the_whole_history_and_sample_rereads_it() {
+    if !openfoam_available("a_run_restarted_after_its_start_phase_gives_the_whole_history_and_sample_rereads_it") {
+        return;
+    }
+    let text = TANK_LOADS.replace("[vof]", "[vof]\nstart_max_dt_s = 5e-4\nstart_until_s = 0.12");
+    let s = Scene::from_toml_str(&text).unwrap();
+    let (out, v) = check_tank_loads(&s, "ofrun-tank-restart");
+    let case = out.join("case");
+    let steps = |log: &str| {
+        std::fs::read_to_string(case.join(log))
+            .unwrap()
+            .lines()
+            .filter(|l| l.starts_with("Time = "))
+            .count()
+    };
+    let (first, rest) = (steps("log.interFoam.start"), steps("log.interFoam"));
+    // 0.15 s at 0.5 ms at most: about 300 steps before the restart (interFoam shortens the
+    // steps before a write time)
+    assert!(first >= 295 && rest > 0, "{first} + {rest} steps");
+    assert_eq!(v.time_steps, first + rest);
+    assert!(case.join("postProcessing/pressureProbes/0.15").is_dir());
+    let again = scratch("ofrun-tank-restart-sampled");
+    openfoam_cases::run::sample(&s, &case, &again, 0.02, 1).unwrap();
+    for file in ["front.csv", "pressure_probes.csv", "wall_forces.csv"] {
+        assert_eq!(
+            std::fs::read(out.join(file)).unwrap(),
+            std::fs::read(again.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+}
+
+const TANK_LOADS: &str = r#"
 name = "tank_loads"
 [numerics]
 dx_m = 0.02
@@ -466,11 +506,13 @@ pressure_probes_m = [[0.2, 0.0], [0.4, 0.06], [0.2, 0.1], [0.2, 0.3]]
 wall_forces = true
 [vof]
 cell_m = 0.02
-"#,
-    )
-    .unwrap();
-    let out = scratch("ofrun-tank-loads");
-    let v = openfoam_cases::run::run(&s, &out, 0.02, 1).unwrap();
+"#;
+
+/// Runs the tank of `TANK_LOADS` (or a variant) into `name` and checks its probes and wall
+/// forces against hydrostatics; returns the output directory and the run's summary.
+fn check_tank_loads(s: &Scene, name: &str) -> (std::path::PathBuf, openfoam_cases::run::VofSummary) {
+    let out = scratch(name);
+    let v = openfoam_cases::run::run(s, &out, 0.02, 1).unwrap();
     assert_eq!(v.status, "completed");
     let boundary = std::fs::read_to_string(out.join("case/constant/polyMesh/boundary")).unwrap();
     for patch in ["wall0_seg0", "wall0_seg1", "wall0_seg2"] {
@@ -554,4 +596,5 @@ cell_m = 0.02
     for col in [3, 4, 7, 8, 11, 12] {
         assert!(f[col].abs() < 1e-4, "column {}: {}", header[col], f[col]);
     }
+    (out, v)
 }

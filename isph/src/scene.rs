@@ -23,7 +23,7 @@ pub use crate::shifting::Shifting;
 pub use crate::timestep::{TimeStep, MAX_CFL};
 pub use crate::turbulence::Turbulence;
 pub use crate::viscosity::config::{PairRate, ViscosityMode, ViscositySettings, ViscousOperator};
-pub use crate::vof::{VofReference, VofViscosity, VofViscousFace};
+pub use crate::vof::{VofPressureSolver, VofReference, VofViscosity, VofViscousFace};
 
 use crate::config::{in_range, invalid, positive};
 use serde::{Deserialize, Serialize};

@@ -57,9 +57,11 @@ pub struct VofReference {
     /// Largest Courant number, for both maxCo and maxAlphaCo; default 0.5.
     #[serde(default = "default_max_courant")]
     pub max_courant: f64,
-    /// Largest time step of interFoam [s]; default 1e-3 (the paper's ISPH step). The paper's mud
-    /// on 1.25 mm cells needs 1e-4: a first step of 2.3e-4 s set off 18 m/s currents at the
-    /// contact lines of the walls (measured; 2.5 mm cells run at 1e-3).
+    /// Largest time step of interFoam [s]; default 1e-3 (the paper's ISPH step). On 1.25 mm
+    /// cells the paper's mud cannot start at it: its first steps of 1.6-2.3e-4 s set off
+    /// currents of 1-18 m/s in the mud at rest (measured; 2.5 mm cells start cleanly). A start
+    /// phase (`start_max_dt_s`, `start_until_s`) keeps the small step to the first write time
+    /// only.
     #[serde(default = "default_vof_max_dt")]
     pub max_dt_s: f64,
     /// How the liquids' viscosity is written: "table" (default, the scene's own law) or
@@ -74,6 +76,42 @@ pub struct VofReference {
     /// `output.history_interval_s`, else t_end / 20.
     #[serde(default)]
     pub history_interval_s: Option<f64>,
+    /// A start phase: interFoam's step at most `start_max_dt_s` [s] until `start_until_s` [s]
+    /// (rounded up to a write time), then `max_dt_s` from there (a restart from that time).
+    /// Both or neither. Measured on the paper's mud at 1.25 mm cells: the first steps at
+    /// 1.6-2.3e-4 s grew, within five steps, a circulation of 1-15 m/s in the mud at rest,
+    /// with the step then held at 4e-5 s by its Courant number; at 5e-5 s they do not (2.5 mm
+    /// cells start at 2.3e-4 s cleanly, so the stable first step falls as the cell squared).
+    #[serde(default)]
+    pub start_max_dt_s: Option<f64>,
+    #[serde(default)]
+    pub start_until_s: Option<f64>,
+    /// The p_rgh solver: "pcg" (default: PCG/DIC, the correctors before the last to 5 % of
+    /// their initial residual, as the committed references were made) or "gamg" (GAMG, every
+    /// corrector to `pressure_tolerance`).
+    #[serde(default)]
+    pub pressure_solver: VofPressureSolver,
+    /// Absolute tolerance of the p_rgh solves; default 1e-7.
+    #[serde(default = "default_pressure_tolerance")]
+    pub pressure_tolerance: f64,
+}
+
+/// interFoam's p_rgh solver (`vof.pressure_solver`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VofPressureSolver {
+    /// PCG with DIC; every corrector but the last to relTol 0.05. The default.
+    #[default]
+    Pcg,
+    /// GAMG with a DIC smoother, every corrector to the tolerance (relTol 0). With relTol 0.05
+    /// GAMG's three-cycle intermediate solves left a circulation of about 1 m/s in the mud at
+    /// 1.25 mm within 2 ms (Courant number 0.03 against 0.004 with every corrector converged;
+    /// measured); converged, it is 2.1 times faster a step than PCG there.
+    Gamg,
+}
+
+fn default_pressure_tolerance() -> f64 {
+    1e-7
 }
 
 fn default_air_density() -> f64 {
@@ -109,6 +147,28 @@ impl VofReference {
         in_range("vof.max_dt_s", self.max_dt_s, 1e-8, t_end_s)?;
         if let Some(h) = self.history_interval_s {
             interval("vof.history_interval_s", h, t_end_s)?;
+        }
+        in_range("vof.pressure_tolerance", self.pressure_tolerance, 1e-14, 1e-3)?;
+        match (self.start_max_dt_s, self.start_until_s) {
+            (None, None) => {}
+            (Some(dt), Some(until)) => {
+                in_range("vof.start_max_dt_s", dt, 1e-9, self.max_dt_s)?;
+                in_range("vof.start_until_s", until, dt, t_end_s)?;
+            }
+            (Some(_), None) => {
+                return Err(invalid(
+                    "vof.start_until_s",
+                    "missing",
+                    "the end of the start phase [s], given with vof.start_max_dt_s",
+                ))
+            }
+            (None, Some(_)) => {
+                return Err(invalid(
+                    "vof.start_max_dt_s",
+                    "missing",
+                    "the largest step of the start phase [s], given with vof.start_until_s",
+                ))
+            }
         }
         Ok(())
     }

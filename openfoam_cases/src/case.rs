@@ -14,7 +14,7 @@ use crate::viscosity;
 use crate::CaseError;
 use isph::geometry::Vec2;
 use isph::rheology::Law;
-use isph::scene::{Material, Region, Scene, VofViscosity};
+use isph::scene::{Material, Region, Scene, VofPressureSolver, VofViscosity};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -40,6 +40,9 @@ pub struct CaseInfo {
     pub nu0_m2_s: Option<f64>,
     /// The pressure probes and wall forces the scene asks for (None: neither).
     pub loads: Option<LoadPlan>,
+    /// With a start phase (`vof.start_max_dt_s`): the time it ends [s] and the controlDict
+    /// of the rest of the run, which `run` puts in place of the start's before restarting.
+    pub start_phase: Option<(f64, String)>,
 }
 
 /// `constant/turbulenceProperties`: laminar, naming the scene's ISPH-only tables.
@@ -123,13 +126,37 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
         isph::output::write_atomic(&dir.join(rel), text.as_bytes()).map_err(|e| CaseError::Write(format!("{rel}: {e}")))
     };
     put("system/blockMeshDict", block_mesh_dict(&layout))?;
-    let mut control = control_dict(scene, solver, cell, write_interval, vof.max_courant, vof.max_dt_s);
-    if let Some(l) = &loads {
-        control.push_str(&l.function_objects());
-    }
-    put("system/controlDict", control)?;
+    let t_end = scene.numerics.t_end_s;
+    // the start phase ends at a write time, so the restart's write times are the whole run's
+    let start_until = vof
+        .start_until_s
+        .map(|u| ((u / write_interval - 1e-9).ceil() * write_interval).min(t_end));
+    let objects = loads.as_ref().map(|l| l.function_objects()).unwrap_or_default();
+    let control = |end: f64, max_dt: f64, restart: bool| {
+        let dict = control_dict(scene, solver, cell, write_interval, vof.max_courant, max_dt);
+        let dict = dict.replace(&format!("endTime {t_end};"), &format!("endTime {end};"));
+        let dict = if restart {
+            dict.replace("startFrom startTime;", "startFrom latestTime;")
+        } else {
+            dict
+        };
+        dict + &objects
+    };
+    let rest_control = match (start_until, vof.start_max_dt_s) {
+        (Some(until), Some(dt)) => {
+            put("system/controlDict", control(until, dt, false))?;
+            Some(control(t_end, vof.max_dt_s, true))
+        }
+        _ => {
+            put("system/controlDict", control(t_end, vof.max_dt_s, false))?;
+            None
+        }
+    };
     put("system/fvSchemes", fv_schemes(vof.viscous_face, solver)?)?;
-    put("system/fvSolution", fv_solution(&names))?;
+    put(
+        "system/fvSolution",
+        fv_solution(&names, vof.pressure_solver, vof.pressure_tolerance),
+    )?;
     put(
         "system/decomposeParDict",
         format!(
@@ -216,6 +243,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
         viscosity_model,
         nu0_m2_s: nu0,
         loads,
+        start_phase: start_until.zip(rest_control),
     })
 }
 
@@ -527,16 +555,29 @@ fn topo_set_dict(l: &Layout) -> String {
 
 /// fvSolution: the single-fluid one as it was, or the same solvers with multiphaseInterFoam's
 /// alpha controls (its MULES is explicit; four sub-cycles as OpenFOAM's damBreak4phase).
-fn fv_solution(names: &[&str]) -> String {
+/// The p_rgh solver is `vof.pressure_solver` at `vof.pressure_tolerance`.
+fn fv_solution(names: &[&str], pressure: VofPressureSolver, tolerance: f64) -> String {
+    let p_rgh = match pressure {
+        VofPressureSolver::Pcg => {
+            format!("solver PCG;\n        preconditioner DIC;\n        tolerance {tolerance:e};\n        relTol 0.05;")
+        }
+        VofPressureSolver::Gamg => {
+            format!("solver GAMG;\n        smoother DIC;\n        tolerance {tolerance:e};\n        relTol 0;")
+        }
+    };
+    let base = FV_SOLUTION.replace(
+        "solver PCG;\n        preconditioner DIC;\n        tolerance 1e-7;\n        relTol 0.05;",
+        &p_rgh,
+    );
     if names.len() <= 2 {
-        return FV_SOLUTION.to_string();
+        return base;
     }
-    let from = FV_SOLUTION.find("    \"alpha.mud.*\"").expect("alpha block");
-    let to = FV_SOLUTION.find("    \"pcorr.*\"").expect("pcorr block");
+    let from = base.find("    \"alpha.mud.*\"").expect("alpha block");
+    let to = base.find("    \"pcorr.*\"").expect("pcorr block");
     format!(
         "{}    \"alpha.*\"\n    {{\n        nAlphaSubCycles 4;\n        cAlpha 1;\n    }}\n{}",
-        &FV_SOLUTION[..from],
-        &FV_SOLUTION[to..]
+        &base[..from],
+        &base[to..]
     )
 }
 
@@ -712,6 +753,52 @@ mod tests {
         let bad = text.replace("\"harmonic\"", "\"geometric\"");
         let e = Scene::from_toml_str(&bad).unwrap_err().to_string();
         assert!(e.contains("geometric") && e.contains("harmonic"), "{e}");
+    }
+
+    #[test]
+    fn a_start_phase_ends_at_a_write_time_and_the_rest_restarts_from_it() {
+        let text =
+            std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/dambreak_mud.toml"))
+                .unwrap();
+        let dir = std::env::temp_dir().join(format!("ofc_start_{}", std::process::id()));
+        let with = text.replace(
+            "[vof]",
+            "[vof]\nstart_max_dt_s = 5e-5\nstart_until_s = 0.01\npressure_solver = \"gamg\"\npressure_tolerance = 1e-9",
+        );
+        let info = write_case(&Scene::from_toml_str(&with).unwrap(), 0.01, &dir, 1).unwrap();
+        // the write interval is 0.02 s: the start phase runs to the first write time after 0.01
+        let (until, rest) = info.start_phase.unwrap();
+        assert_eq!(until, 0.02);
+        let start = std::fs::read_to_string(dir.join("system/controlDict")).unwrap();
+        for line in [
+            "startFrom startTime;",
+            "endTime 0.02;",
+            "maxDeltaT 0.00005;",
+            "deltaT 5e-5;",
+        ] {
+            assert!(start.contains(line), "{line} not in\n{start}");
+        }
+        for line in ["startFrom latestTime;", "endTime 0.6;", "maxDeltaT 0.001;"] {
+            assert!(rest.contains(line), "{line} not in\n{rest}");
+        }
+        let fv = std::fs::read_to_string(dir.join("system/fvSolution")).unwrap();
+        assert!(
+            fv.contains("solver GAMG;\n        smoother DIC;\n        tolerance 1e-9;\n        relTol 0;"),
+            "{fv}"
+        );
+        // without one: one controlDict, PCG as the committed references were made
+        let info = write_case(&Scene::from_toml_str(&text).unwrap(), 0.01, &dir, 1).unwrap();
+        assert!(info.start_phase.is_none());
+        let fv = std::fs::read_to_string(dir.join("system/fvSolution")).unwrap();
+        assert!(
+            fv.contains("solver PCG;\n        preconditioner DIC;\n        tolerance 1e-7;\n        relTol 0.05;"),
+            "{fv}"
+        );
+        // one of the two alone is refused, naming the other
+        let half = text.replace("[vof]", "[vof]\nstart_max_dt_s = 5e-5");
+        let e = Scene::from_toml_str(&half).unwrap_err().to_string();
+        assert!(e.contains("vof.start_until_s"), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
     }
 
     #[test]

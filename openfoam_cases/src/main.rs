@@ -1,4 +1,4 @@
-//! `openfoam_cases write|run`: the OpenFOAM case (interFoam, or multiphaseInterFoam for several liquids) of an isph scene.
+//! `openfoam_cases write|run|sample`: the OpenFOAM case (interFoam, or multiphaseInterFoam for several liquids) of an isph scene.
 
 use clap::{Args, Parser, Subcommand};
 use isph::scene::Scene;
@@ -35,6 +35,28 @@ struct CaseArgs {
     /// the scene's vof.viscous_face.
     #[arg(long, value_parser = parse_face)]
     viscous_face: Option<isph::scene::VofViscousFace>,
+    /// Largest time step of a start phase [s], given with --start-until; default the scene's
+    /// vof.start_max_dt_s.
+    #[arg(long)]
+    start_max_dt: Option<f64>,
+    /// End of the start phase [s], rounded up to a write time; default the scene's
+    /// vof.start_until_s.
+    #[arg(long)]
+    start_until: Option<f64>,
+    /// The p_rgh solver, `pcg` or `gamg`; default the scene's vof.pressure_solver.
+    #[arg(long, value_parser = parse_pressure_solver)]
+    p_solver: Option<isph::scene::VofPressureSolver>,
+    /// Absolute tolerance of the p_rgh solves; default the scene's vof.pressure_tolerance.
+    #[arg(long)]
+    p_tolerance: Option<f64>,
+}
+
+fn parse_pressure_solver(s: &str) -> Result<isph::scene::VofPressureSolver, String> {
+    match s {
+        "pcg" => Ok(isph::scene::VofPressureSolver::Pcg),
+        "gamg" => Ok(isph::scene::VofPressureSolver::Gamg),
+        other => Err(format!("{other}: `pcg` or `gamg`")),
+    }
 }
 
 fn parse_face(s: &str) -> Result<isph::scene::VofViscousFace, String> {
@@ -52,6 +74,15 @@ enum Cmd {
     /// Writes the case into <out>/case, runs it and writes surface/, front.csv and summary.json
     /// into <out>, as the isph command does.
     Run(CaseArgs),
+    /// Samples a case that `write` made and that was run elsewhere (times reconstructed, logs
+    /// named log.<solver> and, after a start phase, log.<solver>.start) into <out>, as `run` does.
+    Sample {
+        #[command(flatten)]
+        args: CaseArgs,
+        /// The finished case.
+        #[arg(long)]
+        case: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -66,9 +97,10 @@ fn main() -> ExitCode {
 }
 
 fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
-    let (a, live) = match cli.cmd {
-        Cmd::Write(a) => (a, false),
-        Cmd::Run(a) => (a, true),
+    let (a, live, finished) = match cli.cmd {
+        Cmd::Write(a) => (a, false, None),
+        Cmd::Run(a) => (a, true, None),
+        Cmd::Sample { args, case } => (args, false, Some(case)),
     };
     let CaseArgs {
         scene: scene_path,
@@ -77,6 +109,10 @@ fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
         np,
         max_dt,
         viscous_face,
+        start_max_dt,
+        start_until,
+        p_solver,
+        p_tolerance,
     } = a;
     if np == 0 {
         return Err(openfoam_cases::CaseError::Unsupported {
@@ -92,6 +128,18 @@ fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
         if let Some(f) = viscous_face {
             v.viscous_face = f;
         }
+        if start_max_dt.is_some() {
+            v.start_max_dt_s = start_max_dt;
+        }
+        if start_until.is_some() {
+            v.start_until_s = start_until;
+        }
+        if let Some(p) = p_solver {
+            v.pressure_solver = p;
+        }
+        if let Some(t) = p_tolerance {
+            v.pressure_tolerance = t;
+        }
         scene.validate()?;
     }
     let vof = scene
@@ -99,8 +147,11 @@ fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
         .as_ref()
         .ok_or_else(|| openfoam_cases::CaseError::NoVof(scene.name.clone()))?;
     let cell = cell.unwrap_or(vof.cell_m);
-    if live {
-        let s = openfoam_cases::run::run(&scene, &out, cell, np)?;
+    if live || finished.is_some() {
+        let s = match &finished {
+            Some(case) => openfoam_cases::run::sample(&scene, case, &out, cell, np)?,
+            None => openfoam_cases::run::run(&scene, &out, cell, np)?,
+        };
         eprintln!(
             "{}: {} cells, {} steps to t = {} s, {} {:.1} s, total {:.1} s wall; results in {}",
             s.scene,

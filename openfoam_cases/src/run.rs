@@ -185,6 +185,19 @@ fn copy_dir(from: &Path, to: &Path) -> Result<(), CaseError> {
     Ok(())
 }
 
+/// The number after the last `key` in a solver log (NaN if none), e.g. `ExecutionTime = `.
+fn last_number(log: &str, key: &str) -> f64 {
+    log.lines()
+        .rev()
+        .find_map(|l| {
+            l.split(key)
+                .nth(1)
+                .and_then(|r| r.split_whitespace().next())
+                .and_then(|v| v.parse().ok())
+        })
+        .unwrap_or(f64::NAN)
+}
+
 fn last_time(log: &str) -> Option<f64> {
     log.lines()
         .rev()
@@ -216,17 +229,54 @@ pub fn run(scene: &Scene, out: &Path, cell: f64, np: usize) -> Result<VofSummary
     let t_end = scene.numerics.t_end_s;
     mesh(&case, &info)?;
     let solver = info.solver.as_str();
-    let log = if np > 1 {
-        utility(&case, "decomposePar", "decomposePar", &[], None)?;
-        let n = np.to_string();
-        let log = utility(&case, solver, "mpirun", &["-np", &n, solver, "-parallel"], Some(t_end))?;
-        utility(&case, "reconstructPar", "reconstructPar", &[], None)?;
-        log
-    } else {
-        utility(&case, solver, solver, &[], Some(t_end))?
+    let n = np.to_string();
+    let solve = |name: &str| {
+        if np > 1 {
+            utility(&case, name, "mpirun", &["-np", &n, solver, "-parallel"], Some(t_end))
+        } else {
+            utility(&case, name, solver, &[], Some(t_end))
+        }
     };
-    let summary = extract(scene, &case, &info, out, &log, np, start)?;
+    if np > 1 {
+        utility(&case, "decomposePar", "decomposePar", &[], None)?;
+    }
+    // a start phase at its own largest step, then the rest of the run restarted from its end
+    // (log.<solver>.start, log.<solver>); the summary counts the steps and CPU time of both
+    let mut logs = Vec::new();
+    if let Some((_, rest)) = &info.start_phase {
+        logs.push(solve(&format!("{solver}.start"))?);
+        let path = case.join("system/controlDict");
+        isph::output::write_atomic(&path, rest.as_bytes())
+            .map_err(|e| CaseError::Write(format!("{}: {e}", path.display())))?;
+    }
+    logs.push(solve(solver)?);
+    if np > 1 {
+        utility(&case, "reconstructPar", "reconstructPar", &[], None)?;
+    }
+    let summary = extract(scene, &case, &info, out, &logs, np, Some(start))?;
     Ok(summary)
+}
+
+/// Samples a finished case into `out`, as `run` does after its solver: a case `write` made for
+/// the same scene, cell and process count and run elsewhere (by hand, under SLURM), with its
+/// times reconstructed and its logs as `run` names them (`log.<solver>`, and
+/// `log.<solver>.start` with a start phase). The wall time is the solver's ClockTime.
+pub fn sample(scene: &Scene, case: &Path, out: &Path, cell: f64, np: usize) -> Result<VofSummary, CaseError> {
+    let plan = std::env::temp_dir().join(format!("openfoam_cases_plan_{}", std::process::id()));
+    let info = write_case(scene, cell, &plan, np);
+    std::fs::remove_dir_all(&plan).ok();
+    let info = info?;
+    let mut logs = Vec::new();
+    let names = [format!("log.{}.start", info.solver), format!("log.{}", info.solver)];
+    for (k, name) in names.iter().enumerate() {
+        let path = case.join(name);
+        if k == 0 && info.start_phase.is_none() {
+            continue;
+        }
+        logs.push(std::fs::read_to_string(&path).map_err(|e| CaseError::io(&path, e))?);
+    }
+    std::fs::create_dir_all(out).map_err(|e| CaseError::io(out, e))?;
+    extract(scene, case, &info, out, &logs, np, None)
 }
 
 /// Writes `pressure_probes.csv` and `wall_forces.csv` (those the scene asks for) into `out` from
@@ -252,9 +302,9 @@ fn extract(
     case: &Path,
     info: &CaseInfo,
     out: &Path,
-    log: &str,
+    logs: &[String],
     np: usize,
-    start: Instant,
+    start: Option<Instant>,
 ) -> Result<VofSummary, CaseError> {
     let n = info.layout.n_cells();
     let (mut front_rows, mut phase_rows, mut gauge_rows) = (Vec::new(), Vec::new(), Vec::new());
@@ -340,23 +390,17 @@ fn extract(
     let finished = (end_time - scene.numerics.t_end_s).abs() < 1e-9;
     output::write_csv(&out.join("front.csv"), &["t_s", "x_front_m"], &front_rows)
         .map_err(|e| CaseError::Write(e.to_string()))?;
-    let version = log
-        .lines()
+    let version = logs
+        .iter()
+        .flat_map(|l| l.lines())
         .find_map(|l| {
             l.trim()
                 .strip_prefix("Build")
                 .map(|b| b.trim_start_matches([' ', ':']).trim().to_string())
         })
         .unwrap_or_else(|| "unknown".into());
-    let execution = log
-        .lines()
-        .rev()
-        .find_map(|l| {
-            l.strip_prefix("ExecutionTime = ")
-                .and_then(|r| r.split_whitespace().next())
-                .and_then(|v| v.parse().ok())
-        })
-        .unwrap_or(f64::NAN);
+    // each process reports its own CPU time, counted from its start
+    let execution: f64 = logs.iter().map(|log| last_number(log, "ExecutionTime = ")).sum();
     let arrest = arrest_of(scene, &front_rows);
     let summary = VofSummary {
         scene: scene.name.clone(),
@@ -365,10 +409,16 @@ fn extract(
         cells: n,
         cell_m: info.cell_m,
         processes: np,
-        time_steps: log.lines().filter(|l| l.starts_with("Time = ")).count(),
+        time_steps: logs
+            .iter()
+            .map(|log| log.lines().filter(|l| l.starts_with("Time = ")).count())
+            .sum(),
         end_time_s: end_time,
         execution_time_s: execution,
-        wall_time_s: start.elapsed().as_secs_f64(),
+        wall_time_s: match start {
+            Some(t) => t.elapsed().as_secs_f64(),
+            None => logs.iter().map(|log| last_number(log, "ClockTime = ")).sum(),
+        },
         viscosity_model: info.viscosity_model.clone(),
         nu0_m2_s: info.nu0_m2_s,
         initial_volumes_m2: initial_volumes,

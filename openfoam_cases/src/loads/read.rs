@@ -111,10 +111,39 @@ pub fn force_header(scene: &Scene) -> Vec<String> {
     h
 }
 
-/// Reads `<case>/postProcessing/<name>/0/<file>`.
+/// Reads `<case>/postProcessing/<name>/0/<file>`, followed by the same file of every later
+/// start time (a run restarted after its start phase, `vof.start_max_dt_s`): their data lines
+/// after the last time already read (a restart repeats its first time), their `#` lines dropped.
 fn read(case: &Path, name: &str, file: &str) -> Result<String, CaseError> {
-    let path = case.join("postProcessing").join(name).join("0").join(file);
-    std::fs::read_to_string(&path).map_err(|e| CaseError::io(&path, e))
+    let dir = case.join("postProcessing").join(name);
+    let first = dir.join("0").join(file);
+    let mut text = std::fs::read_to_string(&first).map_err(|e| CaseError::io(&first, e))?;
+    let mut starts: Vec<(f64, std::path::PathBuf)> = std::fs::read_dir(&dir)
+        .map_err(|e| CaseError::io(&dir, e))?
+        .flatten()
+        .filter_map(|e| {
+            let t: f64 = e.file_name().to_str()?.parse().ok()?;
+            (t > 0.0).then(|| (t, e.path().join(file)))
+        })
+        .collect();
+    starts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let time_of = |l: &str| l.split_whitespace().next().and_then(|t| t.parse::<f64>().ok());
+    for (_, path) in starts {
+        let last = text
+            .lines()
+            .rev()
+            .find_map(|l| time_of(l.trim()))
+            .unwrap_or(f64::NEG_INFINITY);
+        let more = std::fs::read_to_string(&path).map_err(|e| CaseError::io(&path, e))?;
+        for line in more.lines() {
+            let l = line.trim();
+            if !l.starts_with('#') && time_of(l).is_some_and(|t| t > last && !same_time(t, last)) {
+                text.push_str(line);
+                text.push('\n');
+            }
+        }
+    }
+    Ok(text)
 }
 
 /// Whether two times OpenFOAM wrote [s] are the same one (to its written precision).

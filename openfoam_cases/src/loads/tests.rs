@@ -316,6 +316,37 @@ fn rows_are_gauge_per_metre_and_in_the_scene_order() {
 }
 
 #[test]
+fn a_restarted_run_continues_its_files_from_the_restart_time() {
+    // after a start phase (vof.start_max_dt_s) interFoam restarts at 0.004 and its function
+    // objects start new files under postProcessing/<name>/0.004, repeating the restart time
+    let s = scene(&format!("{TANK}{PLATE}"), "pressure_probes_m = [[0.3, 0.3]]");
+    let p = plan(&s).unwrap().unwrap();
+    let case = std::env::temp_dir().join(format!("ofc_restart_{}", std::process::id()));
+    let put = |rel: String, text: &str| {
+        let f = case.join("postProcessing").join(rel);
+        std::fs::create_dir_all(f.parent().unwrap()).unwrap();
+        std::fs::write(f, text).unwrap();
+    };
+    let head = "# Probe 0 (0.3 0.3 0)\n#  Probe 0\n#  Time\n";
+    put(format!("{PROBES}/0/p"), &format!("{head}0.002 10\n0.004 20\n"));
+    put(format!("{PROBES}/0.004/p"), &format!("{head}0.004 20\n0.006 30\n"));
+    put(
+        format!("{PROBES_STEPS}/0/p"),
+        &format!("{head}0.001 0\n0.002 10\n0.003 10\n0.004 20\n"),
+    );
+    put(
+        format!("{PROBES_STEPS}/0.004/p"),
+        &format!("{head}0.004 20\n0.005 20\n0.006 30\n"),
+    );
+    let rows = pressure_rows(&p, &case).unwrap();
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    assert_eq!(times, [0.002, 0.004, 0.006]);
+    // 0.006: the mean of its step and 0.005's, both from the restart's file
+    assert!((rows[2][1] - rows[1][1] - 10.0).abs() < 1e-12, "{rows:?}");
+    std::fs::remove_dir_all(&case).ok();
+}
+
+#[test]
 fn the_boundary_check_finds_missing_and_leftover_faces() {
     let s = lobovsky();
     let p = LoadPlan::new(&s, &Layout::from_scene(&s, 0.005).unwrap(), 1.0)
