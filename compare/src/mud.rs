@@ -121,6 +121,16 @@ pub fn report(
         )?;
         figures = overlay;
         md.push_str(&overlay_markdown(&diffs));
+        let levels = crate::uncertainty::committed_levels(&data.join("reference").join(SCENE));
+        md.push_str(&levels_front_table(&front, &levels, &times)?);
+        if levels.len() >= 3 {
+            let bands = crate::uncertainty::bands_at(scene, &levels, run_dir, &times);
+            md.push('\n');
+            md.push_str(&crate::uncertainty::band_markdown(
+                &bands,
+                [levels[0].0, levels[1].0, levels[2].0],
+            ));
+        }
         let reference = format!("VOF interFoam ({})", v.source);
         isoline_rows = diffs
             .iter()
@@ -185,6 +195,42 @@ const SCENE: &str = "dambreak_mud";
 /// wall at t = L0 / sqrt(g H0) [s].
 fn ritter_valid_until() -> f64 {
     L0 / (9.81 * H0).sqrt()
+}
+
+/// The ISPH front against the front of every committed VOF level at `times` (finest first):
+/// the floor of issue 18 reads the distance to the finest, and the levels' own spread is the
+/// reference's uncertainty on it.
+fn levels_front_table(front: &[(f64, f64)], levels: &[(f64, PathBuf)], times: &[f64]) -> Result<String, CompareError> {
+    if levels.len() < 2 {
+        return Ok(String::new());
+    }
+    let fronts = levels
+        .iter()
+        .map(|(_, d)| read_front(d))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut md = String::from(
+        "\nThe front against each committed VOF level (ISPH - VOF, % of the VOF's):\n\n| t [s] | ISPH [m] |",
+    );
+    let mut rule = String::from("|---:|---:|");
+    for (cell, _) in levels {
+        let _ = write!(md, " VOF {:.2} mm [m] | ISPH - VOF |", 1e3 * cell);
+        rule.push_str("---:|---:|");
+    }
+    let _ = writeln!(md, "\n{rule}");
+    for &t in times {
+        let Some(x) = interpolate(front, t) else { continue };
+        let _ = write!(md, "| {t:.1} | {x:.4} |");
+        for f in &fronts {
+            match interpolate(f, t) {
+                Some(xv) => {
+                    let _ = write!(md, " {xv:.4} | {:+.2} % |", 100.0 * (x - xv) / xv);
+                }
+                None => md.push_str(" | |"),
+            }
+        }
+        md.push('\n');
+    }
+    Ok(md)
 }
 
 /// The overlay's markdown: the figure, the difference table and the fronts by the isoline tips.
