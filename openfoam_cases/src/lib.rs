@@ -18,6 +18,7 @@
 //! Only a scene with a `[vof]` table has a VOF case.
 
 pub mod case;
+pub mod controls;
 pub mod foam_files;
 pub mod layout;
 pub mod loads;
