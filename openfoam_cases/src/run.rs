@@ -262,7 +262,10 @@ pub fn run(scene: &Scene, out: &Path, cell: f64, np: usize) -> Result<VofSummary
 /// times reconstructed and its logs as `run` names them (`log.<solver>`, and
 /// `log.<solver>.start` with a start phase). The wall time is the solver's ClockTime.
 pub fn sample(scene: &Scene, case: &Path, out: &Path, cell: f64, np: usize) -> Result<VofSummary, CaseError> {
-    let plan = std::env::temp_dir().join(format!("openfoam_cases_plan_{}", std::process::id()));
+    // the case `write` would make, for its layout and names only: a directory of its own per call
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let plan = std::env::temp_dir().join(format!("openfoam_cases_plan_{}_{call}", std::process::id()));
     let info = write_case(scene, cell, &plan, np);
     std::fs::remove_dir_all(&plan).ok();
     let info = info?;
