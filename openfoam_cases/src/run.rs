@@ -269,15 +269,15 @@ pub fn sample(scene: &Scene, case: &Path, out: &Path, cell: f64, np: usize) -> R
     let info = write_case(scene, cell, &plan, np);
     std::fs::remove_dir_all(&plan).ok();
     let info = info?;
-    let mut logs = Vec::new();
-    let names = [format!("log.{}.start", info.solver), format!("log.{}", info.solver)];
-    for (k, name) in names.iter().enumerate() {
-        let path = case.join(name);
-        if k == 0 && info.start_phase.is_none() {
-            continue;
-        }
-        logs.push(std::fs::read_to_string(&path).map_err(|e| CaseError::io(&path, e))?);
-    }
+    let start = info.start_phase.is_some().then(|| format!("log.{}.start", info.solver));
+    let logs = start
+        .into_iter()
+        .chain([format!("log.{}", info.solver)])
+        .map(|name| {
+            let path = case.join(name);
+            std::fs::read_to_string(&path).map_err(|e| CaseError::io(&path, e))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     std::fs::create_dir_all(out).map_err(|e| CaseError::io(out, e))?;
     extract(scene, case, &info, out, &logs, np, None)
 }
