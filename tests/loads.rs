@@ -154,13 +154,14 @@ fn mud_tank_at_rest_carries_its_weight_on_the_bed_by_pressure_with_the_tangentia
 }
 
 #[test]
-fn lobovsky_impact_time_matches_the_experiment_and_the_far_wall_load_the_vof() {
-    // 8 mm (2,775 particles) to t = 0.97 s, T = 5.55: the impact and the plateau after it
+fn lobovsky_plateau_and_impact_match_the_experiment_and_the_far_wall_load_the_vof() {
+    // 6 mm (5,000 particles, half the scene's 3 mm) to t = 0.97 s, T = 5.55: the impact and the
+    // plateau after it, with the scene's turbulent bed (Smagorinsky LES) and density relaxation
     let scene = Scene::from_file(&data().join("scenes/dambreak_water_lobovsky.toml")).unwrap();
     let mut scene = apply_overrides(
         scene,
         &RunOptions {
-            dx_m: Some(0.008),
+            dx_m: Some(0.006),
             t_end_s: Some(0.97),
             quiet: true,
         },
@@ -178,11 +179,28 @@ fn lobovsky_impact_time_matches_the_experiment_and_the_far_wall_load_the_vof() {
         compare::loads::read_sensors(&data().join("experiments").join(compare::loads::LOBOVSKY_FILE)).unwrap();
     let isph = compare::loads::SensorMetrics::of(&probes[0]);
     let exp = compare::loads::SensorMetrics::of(&sensors[0].history);
-    // Issue 22's floor: within 0.05 of the experiment in T, 9 ms. Measured 2.46 at 8 mm
-    // against the experiment's 2.427 (2.43 at the scene's 6 mm); a release delayed by one
-    // time step of the coarse run or a front 3 % slow would miss it.
+    // Issue 22's plateau floor at S1: the mean P over 3.5 <= T <= 5.5 within 15 % of the
+    // experiment's 0.593. Measured 0.630 (+6.2 %) here; runs that differ only in round-off
+    // (Poisson tolerance 0.9 / 1.1e-8) read 0.658 / 0.630 (+11.0 / +6.2 %), and the other
+    // spacings +5 / +11 / +7 % at 8 / 4 / 3 mm. A laminar bed (the scene without its
+    // [turbulence]) reads 0.836, +41 %, and a free-slip bed +62 %: either trips it.
+    let plateau_error = isph.plateau_mean_p / exp.plateau_mean_p - 1.0;
     assert!(
-        (isph.impact_t - exp.impact_t).abs() < 0.05,
+        plateau_error.abs() < 0.15,
+        "S1 plateau P = {:.3}, experiment {:.3} ({:+.1} %)",
+        isph.plateau_mean_p,
+        exp.plateau_mean_p,
+        100.0 * plateau_error
+    );
+    // The impact at S1 against the experiment's T = 2.427. The bed's eddy viscosity holds the
+    // surge's tip back by what falls with dx: 0.107 / 0.075 / 0.033 / 0.022 T late at 8 / 6 / 4 /
+    // 3 mm, so issue 22's 0.05 is met from 4 mm on (shown at the scene's 3 mm by `compare
+    // reproduce`, a stated bound). At this 6 mm: 0.075 late, 0.080 / 0.069 in the two round-off
+    // runs; a Smagorinsky constant 0.14 instead of 0.1 (twice the eddy viscosity) reads 0.098,
+    // so 0.09 holds the round-off and trips a bed with twice the friction. The early edge is
+    // the floor's own 0.05 (a free-slip bed, the least friction, arrives 0.018 early).
+    assert!(
+        (-0.05..0.09).contains(&(isph.impact_t - exp.impact_t)),
         "impact at T = {:.3}, experiment {:.3}",
         isph.impact_t,
         exp.impact_t
@@ -191,9 +209,10 @@ fn lobovsky_impact_time_matches_the_experiment_and_the_far_wall_load_the_vof() {
     assert!(isph.peak_p > 1.0, "peak P = {:.2}", isph.peak_p);
     // The load on the far wall over the plateau 3.5 <= T <= 5.5 against the committed 5 mm
     // interFoam reference (data/reference/dambreak_water_lobovsky), as F / (rho g H^2): ISPH
-    // measured 0.279 / 0.287 / 0.244 at 8 / 6 / 4 mm, the VOF 0.271, so ISPH lies within
-    // -10 % / +6 % of it at every spacing; 15 % holds that spread with room for the coarse
-    // run's noise, and a load that lost the far wall's share of the impact (a wall force
+    // measured 0.273 / 0.277 / 0.240 / 0.263 at 8 / 6 / 4 / 3 mm (0.279 / 0.287 / 0.244 at
+    // 8 / 6 / 4 mm with the laminar bed), the VOF 0.271, so ISPH lies within -11 % / +2 % of it
+    // at every spacing; 15 % holds that spread with room for the coarse run's noise, and a load
+    // that lost the far wall's share of the impact (a wall force
     // summed over the wrong segment, or a sign) misses it by far more.
     let plateau = |dir: &std::path::Path| {
         let f = compare::loads::read_wall_force(dir, 0, 2).unwrap();

@@ -58,6 +58,11 @@ pub trait LimitQuantity: Sized {
     fn unit(&self) -> &'static str;
     /// Whether it is a quantity of the whole run (checked without times).
     fn whole_run(&self) -> bool;
+    /// Whether the consumer's rows name several references per scene and time, so that a limit
+    /// may pick some by `reference` (the stated bounds; the gate has one reference a scene).
+    fn rows_have_references() -> bool {
+        false
+    }
 }
 
 impl LimitQuantity for Gated {
@@ -138,6 +143,9 @@ pub struct Limit<Q = Gated> {
     pub limit: f64,
     /// Why the limit sits where it does: the measurement it comes from.
     pub why: String,
+    /// Only the rows whose reference contains this text (e.g. one sensor of an experiment);
+    /// every row of the scene, quantity and time when None.
+    pub reference: Option<String>,
 }
 
 /// A `[[limit]]` entry as written.
@@ -152,6 +160,8 @@ struct Entry {
     limit: f64,
     unit: String,
     why: String,
+    #[serde(default)]
+    reference: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -204,6 +214,19 @@ fn entry<Q: LimitQuantity>(i: usize, e: Entry) -> Result<Limit<Q>, String> {
     if e.why.trim().is_empty() {
         return Err(bad("why", &"\"\"", "the measurement that justifies the limit"));
     }
+    match &e.reference {
+        Some(_) if !Q::rows_have_references() => {
+            return Err(bad(
+                "reference",
+                &"given",
+                "none: these rows have one reference a scene",
+            ));
+        }
+        Some(r) if r.trim().is_empty() => {
+            return Err(bad("reference", &"\"\"", "text that the rows' reference contains"));
+        }
+        _ => {}
+    }
     let times_s = match (q.whole_run(), e.times_s) {
         (true, None) => Vec::new(),
         (true, Some(_)) => {
@@ -227,6 +250,7 @@ fn entry<Q: LimitQuantity>(i: usize, e: Entry) -> Result<Limit<Q>, String> {
         bound: e.bound,
         limit: e.limit,
         why: e.why.trim().to_string(),
+        reference: e.reference,
     })
 }
 

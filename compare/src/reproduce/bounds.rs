@@ -52,6 +52,11 @@ impl LimitQuantity for Reported {
     fn whole_run(&self) -> bool {
         false
     }
+
+    /// A probe's rows name the experiment's sensor or the VOF.
+    fn rows_have_references() -> bool {
+        true
+    }
 }
 
 /// A bound as the README or a doc states it; its `why` names the document and the sentence.
@@ -101,8 +106,8 @@ pub fn read(data: &Path) -> Result<Vec<StatedBound>, CompareError> {
 }
 
 /// Every bound at each of its times against the rows of the same scene, quantity and time (one
-/// result per matching row, whatever its reference); a NaN value does not hold, and no row at
-/// all is a `NotComputed` result, never a pass.
+/// result per matching row, of any reference or of those containing the bound's `reference`); a
+/// NaN value does not hold, and no row at all is a `NotComputed` result, never a pass.
 pub fn evaluate(bounds: &[StatedBound], rows: &[ErrorRow]) -> Vec<BoundRow> {
     let mut out = Vec::new();
     for b in bounds {
@@ -121,7 +126,12 @@ pub fn evaluate(bounds: &[StatedBound], rows: &[ErrorRow]) -> Vec<BoundRow> {
             };
             let matching: Vec<&ErrorRow> = rows
                 .iter()
-                .filter(|r| r.scene == b.scene && r.quantity == b.quantity.name && (r.t - t).abs() <= SAME_TIME)
+                .filter(|r| {
+                    r.scene == b.scene
+                        && r.quantity == b.quantity.name
+                        && (r.t - t).abs() <= SAME_TIME
+                        && b.reference.as_ref().map_or(true, |s| r.reference.contains(s.as_str()))
+                })
                 .collect();
             if matching.is_empty() {
                 out.push(result("", f64::NAN, Verdict::NotComputed));
@@ -139,10 +149,12 @@ pub fn evaluate(bounds: &[StatedBound], rows: &[ErrorRow]) -> Vec<BoundRow> {
     out
 }
 
-/// A value of `unit` as the report shows it: lengths in mm, ratios in %.
-pub fn show(value: f64, unit: &str) -> String {
+/// A value of `quantity` (in `unit`) as the report shows it: lengths in mm, ratios in %, an
+/// impact time's error in T = t sqrt(g/H).
+pub fn show(value: f64, unit: &str, quantity: &str) -> String {
     match unit {
         "m" => format!("{:.2} mm", 1e3 * value),
+        _ if quantity == quantity::IMPACT_TIME_ERROR.name => format!("{value:.3} T"),
         _ => format!("{:.2} %", 100.0 * value),
     }
 }
@@ -151,13 +163,13 @@ pub fn show(value: f64, unit: &str) -> String {
 pub fn measured(r: &BoundRow) -> String {
     match r.verdict {
         Verdict::NotComputed => "no row".into(),
-        _ => show(r.value, r.unit),
+        _ => show(r.value, r.unit, &r.quantity),
     }
 }
 
 /// The stated bound of a row, e.g. "<= 4.20 mm".
 pub fn stated(r: &BoundRow) -> String {
-    format!("{} {}", r.bound.symbol(), show(r.limit, r.unit))
+    format!("{} {}", r.bound.symbol(), show(r.limit, r.unit, &r.quantity))
 }
 
 /// The one-line summary: how many hold, and which no longer hold or were not computed.
@@ -298,6 +310,48 @@ why = "README: gauges 4.6-6.6 mm RMS"
         );
         assert_eq!(nan[0].verdict, Verdict::NoLongerHolds);
         assert_eq!(nan[1].verdict, Verdict::NotComputed);
+    }
+
+    #[test]
+    fn a_bound_with_a_reference_checks_only_the_rows_naming_it() {
+        let text = r#"
+[[limit]]
+scene = "dambreak_water_lobovsky"
+quantity = "plateau_mean_relative_error"
+times_s = [5.5]
+bound = "at_most"
+limit = 0.15
+unit = "1"
+reference = "Lobovsky et al. (2014) S1"
+why = "docs/validation.md: S1 within 15 %"
+"#;
+        let bounds = limits::parse::<Reported>(text).unwrap();
+        let row = |reference: &str, value: f64| ErrorRow {
+            reference: reference.into(),
+            ..error_row("dambreak_water_lobovsky", "plateau_mean_relative_error", 5.5, value)
+        };
+        let rows = [
+            row("Lobovsky et al. (2014) S1, probe 0 at y = 3 mm", 0.066),
+            // another sensor, and the VOF at S1, are not the bound's rows
+            row("Lobovsky et al. (2014) S3, probe 2 at y = 30 mm", -0.2),
+            row("VOF interFoam (committed), probe 0 at y = 3 mm", -0.3),
+        ];
+        let r = evaluate(&bounds, &rows);
+        assert_eq!(r.len(), 1, "{r:?}");
+        assert_eq!((r[0].value, r[0].verdict), (0.066, Verdict::Holds));
+        assert_eq!(show(0.0216, "1", "impact_time_error"), "0.022 T");
+        // with no row naming it, the bound is not computed, not passed
+        let r = evaluate(&bounds, &rows[1..]);
+        assert_eq!(r[0].verdict, Verdict::NotComputed);
+        // an empty reference is refused
+        let e = limits::parse::<Reported>(&text.replace("\"Lobovsky et al. (2014) S1\"", "\" \"")).unwrap_err();
+        assert!(e.contains("limit[0]") && e.contains(".reference"), "{e}");
+        // the CI gate's rows have one reference a scene: its reader refuses the field
+        let gate = text
+            .replace("plateau_mean_relative_error", "surface_rms")
+            .replace("unit = \"1\"", "unit = \"m\"");
+        let e = limits::parse::<crate::ci_gate::limits::Gated>(&gate).unwrap_err();
+        assert!(e.contains(".reference: given"), "{e}");
     }
 
     #[test]

@@ -105,8 +105,14 @@ fn load_scene(data: &Path, file: &str, quick: bool) -> Result<Scene, CompareErro
     if !quick {
         return Ok(scene);
     }
-    // twice the spacing and, for the dam breaks, up to T = 2.5 only
-    let dx = scene.numerics.dx_m * 1.5;
+    // 1.5 times the spacing and, for the dam breaks, up to T = 2.5 only; the Lobovsky dam break
+    // three times its 3 mm (which the impact's convergence sets), the 9 mm its quick run had at 6 mm
+    let coarsening = if file == "dambreak_water_lobovsky.toml" {
+        3.0
+    } else {
+        1.5
+    };
+    let dx = scene.numerics.dx_m * coarsening;
     let t_end = match file {
         "dambreak_water_ko.toml" => 0.57,
         "dambreak_water_mm.toml" => 0.14,

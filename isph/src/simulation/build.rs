@@ -142,7 +142,7 @@ mod tests {
         ("dambreak_mud.toml", "neighbours_start -> viscous_predictor (implicit, morris_transpose, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("dambreak_mud_arrest.toml", "neighbours_start -> viscous_predictor (implicit, morris, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("dambreak_water_ko.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries"),
-        ("dambreak_water_lobovsky.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
+        ("dambreak_water_lobovsky.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("dambreak_water_mm.toml", "neighbours_start -> viscous_predictor (explicit, morris, newtonian) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries"),
         ("gate_regular.toml", "neighbours_start -> viscous_predictor (implicit, morris_transpose, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
         ("gate_submerged.toml", "neighbours_start -> viscous_predictor (implicit, morris_transpose, herschel_bulkley, smagorinsky) -> drift -> neighbours -> density_and_surface -> projection -> corrector -> boundaries -> shifting"),
