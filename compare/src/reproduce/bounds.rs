@@ -130,7 +130,7 @@ pub fn evaluate(bounds: &[StatedBound], rows: &[ErrorRow]) -> Vec<BoundRow> {
                     r.scene == b.scene
                         && r.quantity == b.quantity.name
                         && (r.t - t).abs() <= SAME_TIME
-                        && b.reference.as_ref().map_or(true, |s| r.reference.contains(s.as_str()))
+                        && b.reference.as_ref().is_none_or(|s| r.reference.contains(s.as_str()))
                 })
                 .collect();
             if matching.is_empty() {
