@@ -147,6 +147,7 @@ fn check_committed(scene: &Scene, reference: &VofResult, cell_m: f64) -> Result<
             &s.fluid.rheology,
             &s.fluid.regions,
             &s.walls,
+            s.vof.as_ref().map(|v| v.turbulence),
         ))
         .expect("plain data")
     };
@@ -154,7 +155,7 @@ fn check_committed(scene: &Scene, reference: &VofResult, cell_m: f64) -> Result<
     if key(&made_for) != key(scene) || !same_cell {
         return Err(CompareError::Vof(format!(
             "the committed reference in {} was made for another version of scene {} (gravity, fluid, \
-             regions, walls or vof.cell_m differ); {regenerate}",
+             regions, walls, vof.cell_m or vof.turbulence differ); {regenerate}",
             dir.display(),
             scene.name
         )));

@@ -23,7 +23,7 @@ pub use crate::shifting::Shifting;
 pub use crate::timestep::{TimeStep, MAX_CFL};
 pub use crate::turbulence::Turbulence;
 pub use crate::viscosity::config::{PairRate, ViscosityMode, ViscositySettings, ViscousOperator};
-pub use crate::vof::{VofPressureSolver, VofReference, VofViscosity, VofViscousFace};
+pub use crate::vof::{VofPressureSolver, VofReference, VofTurbulence, VofViscosity, VofViscousFace};
 
 use crate::config::{in_range, invalid, positive};
 use serde::{Deserialize, Serialize};
@@ -277,6 +277,13 @@ impl Scene {
         }
         if let Some(v) = &self.vof {
             v.validate(n.t_end_s, self.fluid.density_kg_m3)?;
+            if v.turbulence == VofTurbulence::SceneLes && self.turbulence.is_none() {
+                return Err(invalid(
+                    "vof.turbulence",
+                    "\"scene_les\"",
+                    "\"laminar\" in a scene without [turbulence] (\"scene_les\" writes the scene's own model)",
+                ));
+            }
         }
         Ok(())
     }

@@ -37,6 +37,22 @@ pub enum VofViscousFace {
     Harmonic,
 }
 
+/// What interFoam models of turbulence (`vof.turbulence`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VofTurbulence {
+    /// Laminar, whatever the scene's `[turbulence]` says (that table is then ISPH's). The
+    /// default, and what every committed reference was made with.
+    #[default]
+    Laminar,
+    /// The scene's Smagorinsky `[turbulence]` as interFoam's LES: the same constant C_s, the 2-D
+    /// cell size as the filter width (ISPH's is dx), and the walls' faces at the first cell's
+    /// eddy viscosity, as ISPH's wall pairs take the fluid particle's. ISPH's Van Driest
+    /// damping is not written (at these spacings it leaves the first particles' eddy viscosity
+    /// nearly whole: docs/validation.md, "Wall pressure and forces"). interFoam only.
+    SceneLes,
+}
+
 /// Settings of the interFoam case `openfoam_cases` generates from a scene: the mesh, the second
 /// phase (air), the liquids' viscosity model and the time-step control. The fluid, walls, gravity, end and output times come
 /// from the rest of the scene, so both solvers answer the same question.
@@ -72,6 +88,10 @@ pub struct VofReference {
     /// (default) or "harmonic" (interFoam only: one fluid and air).
     #[serde(default)]
     pub viscous_face: VofViscousFace,
+    /// Turbulence in interFoam: "laminar" (default) or "scene_les" (the scene's Smagorinsky
+    /// `[turbulence]` as interFoam's LES; the scene must have one).
+    #[serde(default)]
+    pub turbulence: VofTurbulence,
     /// Interval at which alpha is written for the front history [s]; default
     /// `output.history_interval_s`, else t_end / 20.
     #[serde(default)]

@@ -49,6 +49,18 @@ struct CaseArgs {
     /// Absolute tolerance of the p_rgh solves; default the scene's vof.pressure_tolerance.
     #[arg(long)]
     p_tolerance: Option<f64>,
+    /// Turbulence in interFoam, `laminar` or `scene_les` (the scene's Smagorinsky
+    /// [turbulence] as LES); default the scene's vof.turbulence.
+    #[arg(long, value_parser = parse_turbulence)]
+    turbulence: Option<isph::scene::VofTurbulence>,
+}
+
+fn parse_turbulence(s: &str) -> Result<isph::scene::VofTurbulence, String> {
+    match s {
+        "laminar" => Ok(isph::scene::VofTurbulence::Laminar),
+        "scene_les" => Ok(isph::scene::VofTurbulence::SceneLes),
+        other => Err(format!("{other}: `laminar` or `scene_les`")),
+    }
 }
 
 fn parse_pressure_solver(s: &str) -> Result<isph::scene::VofPressureSolver, String> {
@@ -113,6 +125,7 @@ fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
         start_until,
         p_solver,
         p_tolerance,
+        turbulence,
     } = a;
     if np == 0 {
         return Err(openfoam_cases::CaseError::Unsupported {
@@ -139,6 +152,9 @@ fn run(cli: Cli) -> Result<(), openfoam_cases::CaseError> {
         }
         if let Some(t) = p_tolerance {
             v.pressure_tolerance = t;
+        }
+        if let Some(t) = turbulence {
+            v.turbulence = t;
         }
         scene.validate()?;
     }
