@@ -10,12 +10,12 @@
 use crate::foam_files::{alpha_file, field_file, header, velocity_bc, P_BC};
 use crate::layout::Layout;
 use crate::loads::LoadPlan;
+use crate::turbulence;
 use crate::viscosity;
 use crate::CaseError;
 use isph::geometry::Vec2;
 use isph::rheology::Law;
 use isph::scene::{Material, Region, Scene, VofTurbulence, VofViscosity};
-use isph::turbulence::Turbulence;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -46,74 +46,6 @@ pub struct CaseInfo {
     pub start_phase: Option<(f64, String)>,
 }
 
-/// `constant/turbulenceProperties`: laminar, naming the scene's ISPH-only tables; or, under
-/// `vof.turbulence = "scene_les"`, the scene's Smagorinsky model as interFoam's LES.
-fn turbulence_properties(scene: &Scene, turbulence: VofTurbulence) -> String {
-    let head = header("dictionary", "constant", "turbulenceProperties");
-    match (turbulence, &scene.turbulence) {
-        (VofTurbulence::SceneLes, Some(Turbulence::Smagorinsky { constant, .. })) => format!(
-            "{head}// the scene's [turbulence] (Smagorinsky, C_s = {constant}), vof.turbulence = \"scene_les\";\n\
-             // C_s^2 = Ck sqrt(Ck / Ce) (OpenFOAM's Smagorinsky, k from the local equilibrium);\n\
-             // the filter width is the cell size (cubeRootVol on a one-cell-thick mesh: sqrt(V / thickness))\n\
-             simulationType LES;\nLES\n{{\n    LESModel Smagorinsky;\n    turbulence on;\n    printCoeffs on;\n    \
-             delta cubeRootVol;\n    SmagorinskyCoeffs\n    {{\n        Ck {};\n        Ce {SMAGORINSKY_CE};\n    }}\n    \
-             cubeRootVolCoeffs\n    {{\n        deltaCoeff 1;\n    }}\n}}\n",
-            smagorinsky_ck(*constant)
-        ),
-        _ => format!(
-            "{head}// laminar: the mud's apparent viscosity keeps the flow laminar on the mesh scale{}\n\
-             simulationType laminar;\n",
-            isph_only_note(scene)
-        ),
-    }
-}
-
-/// OpenFOAM's default Ce of its Smagorinsky model.
-const SMAGORINSKY_CE: f64 = 1.048;
-
-/// OpenFOAM's Ck for a Smagorinsky constant C_s: its model takes k from the local equilibrium
-/// of production and dissipation, so nu_t = Ck delta sqrt(k) = Ck sqrt(Ck / Ce) delta^2 |S|,
-/// and C_s^2 = Ck sqrt(Ck / Ce): Ck = (C_s^2 sqrt(Ce))^(2/3).
-fn smagorinsky_ck(cs: f64) -> f64 {
-    (cs * cs * SMAGORINSKY_CE.sqrt()).powf(2.0 / 3.0)
-}
-
-/// `0/nut` of an LES case: the walls' faces at the first cell's eddy viscosity (zeroGradient),
-/// as ISPH's wall pairs take the fluid particle's.
-fn nut_file() -> String {
-    field_file(
-        "volScalarField",
-        "nut",
-        "[0 2 -1 0 0 0 0]",
-        "uniform 0",
-        "    walls\n    {\n        type zeroGradient;\n    }\n    atmosphere\n    {\n        \
-         type zeroGradient;\n    }\n",
-    )
-}
-
-/// The scene's tables the laminar VOF case does not model, as a comment line for
-/// `turbulenceProperties` (empty when there are none).
-fn isph_only_note(scene: &Scene) -> String {
-    let mut tables = Vec::new();
-    if scene.turbulence.is_some() {
-        tables.push("[turbulence]");
-    }
-    if scene.wall_function.is_some() {
-        tables.push("[wall_function]");
-    }
-    if tables.is_empty() {
-        String::new()
-    } else {
-        let verb = if tables.len() == 1 { "is" } else { "are" };
-        format!(
-            "\n// the scene's {} {verb} ISPH's: not modelled here",
-            tables.join(" and ")
-        )
-    }
-}
-
-/// Writes the whole case for `scene` at cell size `cell` [m] into `dir` (created if missing),
-/// decomposed for `np` processes when `np` > 1.
 pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<CaseInfo, CaseError> {
     let vof = scene.vof.as_ref().ok_or_else(|| CaseError::NoVof(scene.name.clone()))?;
     // the range of vof.cell_m; it also keeps the cell counts far from overflow
@@ -184,15 +116,10 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
             scene.gravity_m_s2[1]
         ),
     )?;
-    if vof.turbulence == VofTurbulence::SceneLes && solver != "interFoam" {
-        return Err(CaseError::Unsupported {
-            field: "vof.turbulence".into(),
-            why: format!("\"scene_les\" is written for interFoam only, and this scene runs {solver}"),
-        });
-    }
+    turbulence::supported(vof.turbulence, solver)?;
     put(
         "constant/turbulenceProperties",
-        turbulence_properties(scene, vof.turbulence),
+        turbulence::properties(scene, vof.turbulence),
     )?;
     // a staircase bed is cut out of the blockMesh mesh by subsetMesh, which would try to map
     // fields of the uncut size, and createPatch would rewrite the fields' wall entries for the
@@ -251,7 +178,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
         field_file("volScalarField", "p_rgh", "[1 -1 -2 0 0 0 0]", "uniform 0", P_BC),
     )?;
     if vof.turbulence == VofTurbulence::SceneLes {
-        put(&format!("{t0}/nut"), nut_file())?;
+        put(&format!("{t0}/nut"), turbulence::nut_file())?;
     }
     Ok(CaseInfo {
         layout,
@@ -634,72 +561,6 @@ fn single_fluid_fraction(scene: &Scene, [x0, x1, y0, y1]: [f64; 4]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_isph_only_tables_are_named_in_the_laminar_case() {
-        let mut s = mud();
-        assert!(isph_only_note(&s).contains("[turbulence]"));
-        assert!(!isph_only_note(&s).contains("[wall_function]"));
-        s.turbulence = None;
-        assert_eq!(isph_only_note(&s), "");
-        s.wall_function = Some(isph::scene::WallFunction {
-            side_walls_width_m: None,
-        });
-        assert!(isph_only_note(&s).contains("[wall_function] is ISPH's"));
-    }
-
-    #[test]
-    fn scene_les_writes_the_scenes_smagorinsky_constant_and_the_walls_eddy_viscosity() {
-        let text = std::fs::read_to_string(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/dambreak_water_lobovsky.toml"),
-        )
-        .unwrap();
-        let dir = std::env::temp_dir().join(format!("ofc_les_{}", std::process::id()));
-        // the default: laminar, the scene's [turbulence] named as ISPH's, no nut
-        write_case(&Scene::from_toml_str(&text).unwrap(), 0.02, &dir, 1).unwrap();
-        let tp = std::fs::read_to_string(dir.join("constant/turbulenceProperties")).unwrap();
-        assert!(
-            tp.contains("simulationType laminar;") && tp.contains("[turbulence] is ISPH's"),
-            "{tp}"
-        );
-        assert!(!dir.join("0.orig/nut").exists());
-        let les = text.replace("[vof]", "[vof]\nturbulence = \"scene_les\"");
-        write_case(&Scene::from_toml_str(&les).unwrap(), 0.02, &dir, 1).unwrap();
-        let tp = std::fs::read_to_string(dir.join("constant/turbulenceProperties")).unwrap();
-        assert!(
-            tp.contains("simulationType LES;") && tp.contains("LESModel Smagorinsky;"),
-            "{tp}"
-        );
-        assert!(tp.contains("delta cubeRootVol;") && tp.contains("Ce 1.048;"), "{tp}");
-        // the Ck written gives back the scene's C_s = 0.1 through C_s^2 = Ck sqrt(Ck / Ce)
-        let ck: f64 = tp
-            .split("\n        Ck ")
-            .nth(1)
-            .unwrap()
-            .split(';')
-            .next()
-            .unwrap()
-            .parse()
-            .unwrap();
-        assert!(
-            ((ck * (ck / SMAGORINSKY_CE).sqrt()).sqrt() - 0.1).abs() < 1e-12,
-            "Ck {ck}"
-        );
-        let nut = std::fs::read_to_string(dir.join("0.orig/nut")).unwrap();
-        assert!(nut.contains("walls\n    {\n        type zeroGradient;"), "{nut}");
-        // the laminar case that follows removes it with the other fields
-        write_case(&Scene::from_toml_str(&text).unwrap(), 0.02, &dir, 1).unwrap();
-        assert!(!dir.join("0.orig/nut").exists());
-        std::fs::remove_dir_all(&dir).ok();
-        // a scene without [turbulence] has no model to write: refused, naming the field
-        let none = les.replace(
-            "[turbulence]\nmodel = \"smagorinsky\"\nconstant = 0.1\nwall_damping = true\n",
-            "",
-        );
-        assert_ne!(none, les);
-        let e = Scene::from_toml_str(&none).unwrap_err().to_string();
-        assert!(e.contains("vof.turbulence") && e.contains("scene_les"), "{e}");
-    }
 
     fn mud() -> Scene {
         let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data/scenes/dambreak_mud.toml");

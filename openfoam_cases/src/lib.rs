@@ -24,6 +24,7 @@ pub mod layout;
 pub mod loads;
 pub mod run;
 pub mod sample;
+pub mod turbulence;
 pub mod viscosity;
 
 use std::path::{Path, PathBuf};
