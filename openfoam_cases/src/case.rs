@@ -7,7 +7,7 @@
 //! is needed and a depth that falls between cell faces (a 0.027 m tailwater on 2.5 mm cells) is
 //! represented by a partly filled cell instead of being rounded to a face.
 
-use crate::foam_files::{alpha_file, field_file, header, velocity_bc, P_BC};
+use crate::foam_files::{alpha_file, field_file, header, velocity_bc, P_BC, ZERO_GRADIENT_BC};
 use crate::layout::Layout;
 use crate::loads::LoadPlan;
 use crate::turbulence;
@@ -163,8 +163,7 @@ pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<Cas
                 "alphas",
                 "[0 0 0 0 0 0 0]",
                 "uniform 0",
-                "    walls\n    {\n        type zeroGradient;\n    }\n    atmosphere\n    {\n        \
-                 type zeroGradient;\n    }\n",
+                ZERO_GRADIENT_BC,
             ),
         )?;
     }

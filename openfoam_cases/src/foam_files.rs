@@ -49,6 +49,11 @@ atmosphere\n    {\n        type totalPressure;\n        p0 uniform 0;\n    }\n";
 const ALPHA_BC: &str = "    walls\n    {\n        type zeroGradient;\n    }\n    atmosphere\n    {\n        \
 type inletOutlet;\n        inletValue uniform 0;\n        value uniform 0;\n    }\n";
 
+/// The walls' and the atmosphere's entries of a scalar field that takes its neighbour cell's value
+/// on both (`alphas`, `nut`).
+pub(crate) const ZERO_GRADIENT_BC: &str =
+    "    walls\n    {\n        type zeroGradient;\n    }\n    atmosphere\n    {\n        type zeroGradient;\n    }\n";
+
 pub(crate) fn field_file(class: &str, name: &str, dims: &str, internal: &str, bc: &str) -> String {
     format!(
         "{}dimensions {dims};\n\ninternalField {internal};\n\nboundaryField\n{{\n{bc}    frontAndBack\n    {{\n        \

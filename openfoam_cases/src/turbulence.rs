@@ -1,7 +1,7 @@
 //! `constant/turbulenceProperties` and `0/nut` of a case (`vof.turbulence`): laminar, naming the
 //! scene's ISPH-only tables, or the scene's Smagorinsky model as interFoam's LES.
 
-use crate::foam_files::{field_file, header};
+use crate::foam_files::{field_file, header, ZERO_GRADIENT_BC};
 use crate::CaseError;
 use isph::scene::{Scene, VofTurbulence};
 use isph::turbulence::Turbulence;
@@ -46,8 +46,7 @@ pub(crate) fn nut_file() -> String {
         "nut",
         "[0 2 -1 0 0 0 0]",
         "uniform 0",
-        "    walls\n    {\n        type zeroGradient;\n    }\n    atmosphere\n    {\n        \
-         type zeroGradient;\n    }\n",
+        ZERO_GRADIENT_BC,
     )
 }
 
