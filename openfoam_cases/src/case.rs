@@ -46,6 +46,8 @@ pub struct CaseInfo {
     pub start_phase: Option<(f64, String)>,
 }
 
+/// Writes the whole case for `scene` at cell size `cell` [m] into `dir` (created if missing),
+/// decomposed for `np` processes when `np` > 1.
 pub fn write_case(scene: &Scene, cell: f64, dir: &Path, np: usize) -> Result<CaseInfo, CaseError> {
     let vof = scene.vof.as_ref().ok_or_else(|| CaseError::NoVof(scene.name.clone()))?;
     // the range of vof.cell_m; it also keeps the cell counts far from overflow

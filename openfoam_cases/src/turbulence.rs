@@ -71,8 +71,6 @@ fn isph_only_note(scene: &Scene) -> String {
     }
 }
 
-/// Writes the whole case for `scene` at cell size `cell` [m] into `dir` (created if missing),
-/// decomposed for `np` processes when `np` > 1.
 /// `vof.turbulence = "scene_les"` is written for interFoam only.
 pub(crate) fn supported(turbulence: VofTurbulence, solver: &str) -> Result<(), CaseError> {
     if turbulence == VofTurbulence::SceneLes && solver != "interFoam" {
